@@ -50,7 +50,6 @@ from agents.query_selection import disagreement_scores, select_queries
 from agents.reward_models import (
     RewardEnsemble,
     TrainResult,
-    bradley_terry_loss,
     relabel_replay_buffer,
 )
 from agents.segments import SegmentPairs, TrueRewardReplayBuffer, sample_segment_pairs
@@ -251,14 +250,15 @@ def train_with_highlights(
     *,
     lam: float = 0.1,
     batch_size: int = 128,
-    max_epochs: int = 200,
+    max_epochs: int = 50,
     target_accuracy: float = 0.97,
 ) -> TrainResult:
     """Fit an ensemble on preferences plus the highlight term (module docstring).
 
     loss = Σ_m [ BT(R0^m, R1^m; mu) - λ mean_b Σ_{s, t} mask_b[s, t] r^m(seg_s[b, t]) ]
 
-    All members see the same minibatches; training stops after the first epoch whose accuracy
+    :meth:`RewardEnsemble.train` with the highlight term as its ``extra_loss``: each member
+    sees its own minibatch order, and training stops after the first epoch whose accuracy
     exceeds ``target_accuracy`` or after ``max_epochs``.
 
     Args:
@@ -280,35 +280,14 @@ def train_with_highlights(
         raise ValueError(f"mask must have shape ({n}, 2, {seg0.shape[1]}), got {mask.shape}")
     if lam < 0:
         raise ValueError(f"lam must be >= 0, got {lam}")
-    dev = ensemble.device
-    t0, t1 = th.as_tensor(seg0, device=dev), th.as_tensor(seg1, device=dev)
-    tmu = th.as_tensor(mu, dtype=th.float32, device=dev)
-    tmask = th.as_tensor(mask, device=dev)
-    strict = (tmu != 0.5).float()
-    result = TrainResult(0, float("nan"), 0.0)
-    ensemble.members.train()
-    for epoch in range(1, max_epochs + 1):
-        order = th.as_tensor(ensemble.rng.permutation(n), device=dev)
-        bt_total, hits = 0.0, 0.0
-        for chunk in th.split(order, batch_size):
-            r0, r1 = ensemble.forward(t0[chunk]), ensemble.forward(t1[chunk])  # (M, B, T)
-            R0, R1 = r0.sum(-1), r1.sum(-1)
-            bt = bradley_terry_loss(R0, R1, tmu[chunk])
-            pushed = (tmask[chunk, 0] * r0 + tmask[chunk, 1] * r1).sum(-1).mean(-1).sum()
-            ensemble.optimizer.zero_grad()
-            (bt - lam * pushed).backward()
-            ensemble.optimizer.step()
-            with th.no_grad():
-                bt_total += float(bt) * len(chunk)
-                agree = ((R1 > R0) == (tmu[chunk] > 0.5)).float() * strict[chunk]
-                hits += float(agree.mean(0).sum())
-        n_strict = float(strict.sum())
-        accuracy = hits / n_strict if n_strict else 1.0
-        result = TrainResult(epoch, bt_total / n / ensemble.n_members, accuracy)
-        if accuracy > target_accuracy:
-            break
-    ensemble.members.eval()
-    return result
+    tmask = th.as_tensor(mask, dtype=th.float32, device=ensemble.device)
+
+    def highlight_term(index: th.Tensor, rewards0: th.Tensor, rewards1: th.Tensor) -> th.Tensor:
+        pushed = tmask[index, 0] * rewards0 + tmask[index, 1] * rewards1
+        return -lam * pushed.sum(-1).mean()
+
+    return ensemble.train(seg0, seg1, mu, batch_size=batch_size, max_epochs=max_epochs,
+                          target_accuracy=target_accuracy, extra_loss=highlight_term)
 
 
 class _ObjectiveData:
@@ -443,6 +422,7 @@ class MOSAIC(PEBBLE):
             n_members=self.reward_members,
             hidden_sizes=self.reward_hidden,
             lr=self.reward_lr,
+            precision=self.reward_precision,
             device=self.device,
         )
         self._attach_hooks()

@@ -39,7 +39,7 @@ from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, ReplayB
 
 from agents.entropy import StateEntropy
 from agents.query_selection import QUERY_SELECTORS, select_queries
-from agents.reward_models import RewardEnsemble, TrainResult, relabel_replay_buffer
+from agents.reward_models import PRECISIONS, RewardEnsemble, TrainResult, relabel_replay_buffer
 from agents.segments import PreferenceDataset, TrueRewardReplayBuffer, sample_segment_pairs
 from oracles.protocols import ComparisonTeacher
 from oracles.queries import Comparison
@@ -93,8 +93,13 @@ class PEBBLE(SAC):
         reward_hidden: hidden layer widths of each member (default (256, 256, 256)).
         reward_lr: Adam learning rate of the ensemble (default 3e-4).
         reward_batch_size: pairs per minibatch of reward training (default 128).
-        reward_max_epochs: most epochs per reward update (default 200).
+        reward_max_epochs: most epochs per reward update (default 50, the ``reward_update`` of
+            the PEBBLE scripts for DeepMind Control; their Meta-world runs use 10, and B-Pref's
+            config file default of 200 is overridden by every published script).
         reward_target_accuracy: stop a reward update above this training accuracy (0.97).
+        reward_precision: arithmetic of reward training, "auto" (default: bfloat16 products on
+            hardware with fast bfloat16, float32 elsewhere), "float32" or "bfloat16" (see
+            :class:`~agents.reward_models.RewardEnsemble`).
         share_true_reward: put true rewards into the queries; None decides from the teacher's
             ``uses_true_reward`` attribute.
         reset_critic: re-initialize the critic at the end of pre-training (default True).
@@ -128,8 +133,9 @@ class PEBBLE(SAC):
         reward_hidden: Sequence[int] = (256, 256, 256),
         reward_lr: float = 3e-4,
         reward_batch_size: int = 128,
-        reward_max_epochs: int = 200,
+        reward_max_epochs: int = 50,
         reward_target_accuracy: float = 0.97,
+        reward_precision: str = "auto",
         share_true_reward: bool | None = None,
         reset_critic: bool = True,
         learning_starts: int = 1000,
@@ -171,6 +177,10 @@ class PEBBLE(SAC):
             raise ValueError(
                 f"query_selection must be one of {QUERY_SELECTORS}, got {query_selection!r}"
             )
+        if reward_precision not in PRECISIONS:
+            raise ValueError(
+                f"reward_precision must be one of {PRECISIONS}, got {reward_precision!r}"
+            )
         if unsup_steps < 0:
             raise ValueError(f"unsup_steps must be >= 0, got {unsup_steps}")
         if replay_buffer_class is None:
@@ -207,6 +217,7 @@ class PEBBLE(SAC):
         self.reward_batch_size = int(reward_batch_size)
         self.reward_max_epochs = int(reward_max_epochs)
         self.reward_target_accuracy = float(reward_target_accuracy)
+        self.reward_precision = reward_precision
         self.share_true_reward = share_true_reward
         """The argument: True, False, or None (decide from the teacher)."""
         self.shares_true_reward = bool(share_true_reward)
@@ -276,6 +287,7 @@ class PEBBLE(SAC):
             n_members=self.reward_members,
             hidden_sizes=self.reward_hidden,
             lr=self.reward_lr,
+            precision=self.reward_precision,  # type: ignore[arg-type]
             device=self.device,
             seed=self.seed,
         )

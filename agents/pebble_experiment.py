@@ -55,8 +55,9 @@ class PebbleSettings(StrictModel):
     reward_hidden: list[int] = [256, 256, 256]
     reward_lr: float = Field(3e-4, gt=0)
     reward_batch_size: int = Field(128, ge=1)
-    reward_max_epochs: int = Field(200, ge=1)
+    reward_max_epochs: int = Field(50, ge=1)
     reward_target_accuracy: float = Field(0.97, ge=0, le=1)
+    reward_precision: Literal["auto", "float32", "bfloat16"] = "auto"
     reset_critic: bool = True
 
     @model_validator(mode="after")

@@ -12,10 +12,11 @@ is, 0.5 for equally good (a soft target).
 
 from __future__ import annotations
 
+import contextlib
 import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 import torch as th
@@ -25,6 +26,8 @@ from torch import nn
 from torch.nn import functional as F
 
 __all__ = [
+    "ExtraLoss",
+    "PRECISIONS",
     "RewardEnsemble",
     "TrainResult",
     "bradley_terry_loss",
@@ -69,6 +72,46 @@ def preference_accuracy(returns0: np.ndarray, returns1: np.ndarray, mu: np.ndarr
     return float(np.mean(correct[..., strict]))
 
 
+PRECISIONS = ("auto", "float32", "bfloat16")
+"""Accepted ``precision`` values of :class:`RewardEnsemble`."""
+
+Precision = Literal["auto", "float32", "bfloat16"]
+
+ExtraLoss = Callable[[th.Tensor, th.Tensor, th.Tensor], th.Tensor]
+"""A term added to one member's minibatch loss in :meth:`RewardEnsemble.train`.
+
+Called as ``extra_loss(index, rewards0, rewards1)`` with the minibatch's pair indices into the
+training set, shape (B,), and that member's per-step rewards of the first and second segments,
+shape (B, T) each (float32, with gradients); returns a scalar tensor.
+"""
+
+
+def _has_fast_bfloat16(device: th.device) -> bool:
+    """Whether bfloat16 matrix products run faster than float32 here (AMX CPUs, recent GPUs)."""
+    if device.type == "cuda":
+        return bool(th.cuda.is_bf16_supported())
+    if device.type == "cpu":
+        is_amx = getattr(th.cpu, "_is_amx_tile_supported", None)
+        try:
+            return bool(is_amx()) if is_amx is not None else False
+        except RuntimeError:
+            return False
+    return False
+
+
+def resolve_precision(precision: str, device: th.device) -> Literal["float32", "bfloat16"]:
+    """Turn a ``precision`` argument into the one used on ``device`` ("auto" decides).
+
+    Raises:
+        ValueError: for a value outside :data:`PRECISIONS`.
+    """
+    if precision not in PRECISIONS:
+        raise ValueError(f"precision must be one of {PRECISIONS}, got {precision!r}")
+    if precision == "auto":
+        return "bfloat16" if _has_fast_bfloat16(device) else "float32"
+    return precision  # type: ignore[return-value]
+
+
 @dataclass(frozen=True)
 class TrainResult:
     """Outcome of :meth:`RewardEnsemble.train`."""
@@ -91,6 +134,11 @@ class RewardEnsemble:
         activation: activation module class of the hidden layers (default LeakyReLU).
         output_tanh: squash each member's output into (-1, 1) with tanh (default True).
         lr: Adam learning rate (default 3e-4), one optimizer over all members.
+        precision: arithmetic of the training passes. "float32"; "bfloat16" (autocast: the
+            matrix products in bfloat16 with float32 accumulation, weights, optimizer state,
+            segment sums and loss in float32); "auto" (default) takes bfloat16 where the
+            hardware has fast bfloat16 products (CPUs with AMX, CUDA GPUs that support it) and
+            float32 elsewhere. Predictions (relabelling, query scores) are always float32.
         device: torch device.
         seed: seeds the members' initial weights and the minibatch shuffling; None for torch's
             and numpy's global state.
@@ -107,6 +155,7 @@ class RewardEnsemble:
         activation: type[nn.Module] = nn.LeakyReLU,
         output_tanh: bool = True,
         lr: float = 3e-4,
+        precision: Precision = "auto",
         device: th.device | str = "cpu",
         seed: int | None = None,
     ):
@@ -130,6 +179,10 @@ class RewardEnsemble:
         """Adam learning rate."""
         self.device = th.device(device)
         """Torch device."""
+        self.precision = precision
+        """The ``precision`` argument ("auto", "float32" or "bfloat16")."""
+        self.train_dtype = resolve_precision(precision, self.device)
+        """Arithmetic the training passes use here: "float32" or "bfloat16"."""
         gen = None if seed is None else th.Generator().manual_seed(seed)
         self.rng = np.random.default_rng(seed)
         """Shuffles minibatches."""
@@ -231,6 +284,17 @@ class RewardEnsemble:
     __call__ = predict
 
     # ------------------------------------------------------------------------------- training
+    def _autocast(self) -> contextlib.AbstractContextManager[Any]:
+        if self.train_dtype == "bfloat16":
+            return th.autocast(self.device.type, dtype=th.bfloat16)
+        return contextlib.nullcontext()
+
+    def _step_rewards(self, net: nn.Module, rows: th.Tensor) -> th.Tensor:
+        """One member's per-step rewards of segments (B, T, D) -> (B, T), float32."""
+        with self._autocast():
+            out = net(rows)
+        return out.squeeze(-1).float()
+
     def train(
         self,
         seg0: np.ndarray,
@@ -238,8 +302,9 @@ class RewardEnsemble:
         mu: np.ndarray,
         *,
         batch_size: int = 128,
-        max_epochs: int = 200,
+        max_epochs: int = 50,
         target_accuracy: float = 0.97,
+        extra_loss: ExtraLoss | None = None,
     ) -> TrainResult:
         """Fit the ensemble to labelled pairs with Adam on the Bradley-Terry loss.
 
@@ -253,8 +318,11 @@ class RewardEnsemble:
             seg1: second segments, shape (N, T, D).
             mu: labels, shape (N,), each 0.0, 0.5 or 1.0.
             batch_size: pairs per minibatch (default 128).
-            max_epochs: most epochs (default 200).
+            max_epochs: most epochs (default 50, the PEBBLE scripts' ``reward_update`` for
+                DeepMind Control; B-Pref's config file says 200, Meta-world runs use 10).
             target_accuracy: early-stopping accuracy (default 0.97).
+            extra_loss: an :data:`ExtraLoss` term added to each member's minibatch loss (e.g.
+                MOSAIC's highlights); the reported loss and accuracy leave it out.
 
         Returns:
             A :class:`TrainResult`.
@@ -294,12 +362,15 @@ class RewardEnsemble:
                 idx = th.as_tensor(perms[:, start : start + batch_size], device=self.device)
                 losses = []
                 for m, net in enumerate(self.members):
-                    r0 = net(t0[idx[m]]).squeeze(-1).sum(-1)
-                    r1 = net(t1[idx[m]]).squeeze(-1).sum(-1)
+                    steps0 = self._step_rewards(net, t0[idx[m]])
+                    steps1 = self._step_rewards(net, t1[idx[m]])
+                    r0, r1 = steps0.sum(-1), steps1.sum(-1)
                     target = tmu[idx[m]]
                     loss = bradley_terry_loss(r0, r1, target)
-                    losses.append(loss)
                     loss_sum[m] += loss.item() * len(target)
+                    if extra_loss is not None:
+                        loss = loss + extra_loss(idx[m], steps0, steps1)
+                    losses.append(loss)
                     with th.no_grad():
                         good = ((r1 > r0) == (target > 0.5)) & strict[idx[m]]
                         correct[m] += float(good.sum())
@@ -323,6 +394,7 @@ class RewardEnsemble:
             "activation": self.activation,
             "output_tanh": self.output_tanh,
             "lr": self.lr,
+            "precision": self.precision,
         }
 
     def save(self, path: str | os.PathLike[str]) -> None:

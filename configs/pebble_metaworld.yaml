@@ -19,6 +19,7 @@ pebble:
   large_batch: 10
   unsup_steps: 9000
   reward_hidden: [256, 256, 256]
+  reward_max_epochs: 10  # the PEBBLE scripts' reward_update for Meta-world
 sac:
   learning_rate: 0.0003
   learning_starts: 1000

@@ -40,6 +40,8 @@ def test_bad_input(env, tmp_path):
         PEBBLE("MlpPolicy", env, object(), label_store=store)
     with pytest.raises(ValueError, match=re.escape("max_feedback must be >= reward_batch")):
         PEBBLE("MlpPolicy", env, teacher, label_store=store, max_feedback=10, reward_batch=20)
+    with pytest.raises(ValueError, match=re.escape("reward_precision must be one of ('auto'")):
+        PEBBLE("MlpPolicy", env, teacher, label_store=store, reward_precision="half")
     image = SimpleNamespace(  # only the spaces are read before anything is built
         observation_space=spaces.Box(0, 255, (32, 32, 3), np.uint8),
         action_space=spaces.Box(-1, 1, (1,), np.float32),

@@ -4,6 +4,7 @@ import re
 import numpy as np
 import pytest
 import torch
+from scipy import stats
 from gymnasium import spaces
 
 from agents.reward_models import (
@@ -81,3 +82,54 @@ def test_relabel_sets_every_reward(rng):
     np.testing.assert_allclose(buf.rewards[:25], model.predict(rows), rtol=1e-6)
     assert np.all(buf.rewards[25:] == 0)
     np.testing.assert_array_equal(buf.true_rewards[:25], 1.0)  # kept apart, untouched
+
+
+@pytest.mark.parametrize("precision", ["float32", "bfloat16"])
+def test_each_precision_learns_the_same_ranking(rng, precision):
+    """bfloat16 training (autocast) ranks held-out segments like float32 training does."""
+    seg0, seg1, mu, w = _pairs(rng, 200)
+    test, *_ = _pairs(rng, 100)
+    returns = {}
+    for p in ("float32", precision):
+        model = RewardEnsemble(3, n_members=2, hidden_sizes=(32,), lr=3e-3, seed=0, precision=p)
+        assert model.train_dtype == p
+        model.train(seg0, seg1, mu, batch_size=64, max_epochs=40)
+        returns[p] = model.segment_returns(test).mean(0)
+    truth = (test @ w).sum(1)
+    assert stats.spearmanr(returns[precision], truth).statistic > 0.9
+    assert stats.spearmanr(returns[precision], returns["float32"]).statistic > 0.97
+
+
+def test_precision_is_checked_and_saved(tmp_path):
+    with pytest.raises(ValueError, match=re.escape("precision must be one of ('auto', ")):
+        RewardEnsemble(3, precision="float16")
+    auto = RewardEnsemble(3, n_members=1, hidden_sizes=(4,))
+    assert auto.precision == "auto" and auto.train_dtype in ("float32", "bfloat16")
+    model = RewardEnsemble(3, n_members=1, hidden_sizes=(4,), precision="float32")
+    model.save(tmp_path / "rm.pt")
+    assert RewardEnsemble.load(tmp_path / "rm.pt").train_dtype == "float32"
+
+
+def test_extra_loss_sees_each_member_s_minibatches(rng):
+    """The hook gets every pair once per member per epoch, with that member's step rewards."""
+    seg0, seg1, mu, _ = _pairs(rng, 50, T=6)
+    model = RewardEnsemble(3, n_members=2, hidden_sizes=(8,), seed=0, precision="float32")
+    seen: list[np.ndarray] = []
+
+    def hook(index, rewards0, rewards1):
+        assert rewards0.shape == rewards1.shape == (len(index), 6)
+        assert rewards0.requires_grad and rewards0.dtype == torch.float32
+        seen.append(index.numpy().copy())
+        return rewards0.sum() * 0.0
+
+    model.train(seg0, seg1, mu, batch_size=16, max_epochs=2, target_accuracy=2.0,
+                extra_loss=hook)
+    assert len(seen) == 2 * 2 * 4  # epochs x members x minibatches
+    per_epoch = [np.concatenate(seen[e * 8 : (e + 1) * 8]) for e in range(2)]
+    for ids in per_epoch:
+        np.testing.assert_array_equal(np.sort(ids), np.sort(np.tile(np.arange(50), 2)))
+    # a zero term changes nothing: same seed, same weights as training without the hook
+    plain = RewardEnsemble(3, n_members=2, hidden_sizes=(8,), seed=0, precision="float32")
+    plain.train(seg0, seg1, mu, batch_size=16, max_epochs=2, target_accuracy=2.0)
+    x = rng.normal(size=(9, 3)).astype(np.float32)
+    np.testing.assert_allclose(model.predict(x), plain.predict(x), rtol=1e-6)
