@@ -52,9 +52,8 @@ from agents.reward_models import (
     TrainResult,
     relabel_replay_buffer,
 )
-from agents.segments import SegmentPairs, TrueRewardReplayBuffer, sample_segment_pairs
+from agents.segments import SegmentPairs, TrueRewardReplayBuffer
 from oracles.queries import Comparison, ComparisonAnswer
-from oracles.scripted import MARGIN_KEY, TRUE_REWARDS_KEY
 from oracles.text import TextParser, get_parser, labels_from_records, objective_weights
 from oracles.text.records import ParsedFeedback
 from prefenvs.errors import PrefenvsError
@@ -428,29 +427,6 @@ class MOSAIC(PEBBLE):
         self._attach_hooks()
 
     # ------------------------------------------------------------------ one feedback round
-    def _sample_pairs(self, n: int) -> tuple[SegmentPairs, np.ndarray, np.ndarray] | None:
-        """Segment pairs with their vector rewards, shapes (N, T, k) each.
-
-        :func:`agents.segments.sample_segment_pairs` returns the true rewards of the cut slots
-        but not the slots; to find the vectors, the buffer's ``true_rewards`` are swapped for
-        the flat slot index during the call (exact in float64) and restored at once.
-        """
-        buf = self.replay_buffer
-        assert isinstance(buf, VectorRewardReplayBuffer)
-        saved = buf.true_rewards
-        buf.true_rewards = np.arange(saved.size, dtype=np.float64).reshape(saved.shape)
-        try:
-            pairs = sample_segment_pairs(buf, n, self.segment_len, self.query_rng)
-        finally:
-            buf.true_rewards = saved
-        if pairs is None:
-            return None
-        flat = saved.reshape(-1)
-        vec = buf.true_vectors.reshape(-1, buf.reward_dim)
-        i0, i1 = pairs.true0.astype(np.int64), pairs.true1.astype(np.int64)
-        real = SegmentPairs(pairs.seg0, pairs.seg1, flat[i0], flat[i1])
-        return real, vec[i0], vec[i1]
-
     def _answer_labels(self, answer: ComparisonAnswer) -> tuple[float | None, ...]:
         per = answer.per_objective
         parsed = None
@@ -463,58 +439,63 @@ class MOSAIC(PEBBLE):
             per = labels_from_records(parsed.records, self.features)
         return per if per is not None else (None,) * len(self.features)
 
-    def _feedback_round(self, first: bool) -> bool:
-        """Ask one round, train every objective's ensemble, update Ω_w, relabel the buffer."""
-        model = self.reward_model
-        assert isinstance(model, MultiObjectiveReward) and self.recorder is not None
-        n = min(self.reward_batch, self.max_feedback - self.feedback)
-        pool = n if first else n * self.large_batch
-        sampled = self._sample_pairs(pool)
-        if sampled is None:
-            return False
-        pairs, vec0, vec1 = sampled
+    def _vector_rewards(self, pairs: SegmentPairs) -> tuple[np.ndarray, np.ndarray]:
+        """True vector rewards along both segments of every pair, shapes (N, T, k) each."""
+        buf = self.replay_buffer
+        assert isinstance(buf, VectorRewardReplayBuffer) and pairs.slots is not None
+        vec = buf.true_vectors[pairs.slots, pairs.envs]
+        return vec[0], vec[1]
+
+    def _choose_queries(self, pairs: SegmentPairs, n: int, first: bool) -> np.ndarray:
+        """Uniform in the first round, then the top ``n`` by weighted ensemble variance."""
         if first:
-            idx = select_queries("uniform", n, rng=self.query_rng, n_pool=len(pairs))
-        else:
-            idx = np.argsort(-model.weighted_variance(pairs.seg0, pairs.seg1), kind="stable")[:n]
-        margin = self._margin(self.replay_buffer)  # type: ignore[arg-type]
-        T = self.segment_len
-        for i in idx:
-            context: dict[str, Any] = {"source": "mosaic", "timestep": int(self.num_timesteps),
-                                       "round": self.rounds}
-            if self.shares_true_reward:
-                context[TRUE_REWARDS_KEY] = [pairs.true0[i].tolist(), pairs.true1[i].tolist()]
-                context[MARGIN_KEY] = margin
-                context[VECTOR_REWARDS_KEY] = [vec0[i].tolist(), vec1[i].tolist()]
-            query = Comparison(pairs.seg0[i], pairs.seg1[i], features=self.features,
-                               context=context)
-            answer = self.recorder.compare(query)
-            self.feedback += 1
+            return select_queries("uniform", n, rng=self.query_rng, n_pool=len(pairs))
+        model = self.reward_model
+        assert isinstance(model, MultiObjectiveReward)
+        return np.argsort(-model.weighted_variance(pairs.seg0, pairs.seg1), kind="stable")[:n]
+
+    def _make_query(self, pairs: SegmentPairs, i: int, margin: float) -> Comparison:
+        """The comparison of candidate ``i``, naming the objectives (and vector rewards)."""
+        context = self._query_context(pairs, i, margin)
+        if self.shares_true_reward:
+            vec0, vec1 = self._vector_rewards(pairs)
+            context[VECTOR_REWARDS_KEY] = [vec0[i].tolist(), vec1[i].tolist()]
+        return Comparison(pairs.seg0[i], pairs.seg1[i], features=self.features, context=context)
+
+    def _keep_answers(
+        self, pairs: SegmentPairs, answers: list[tuple[int, ComparisonAnswer]]
+    ) -> int:
+        """Per-objective labels (given or read from the text) and highlight masks."""
+        kept = 0
+        for i, answer in answers:
             if answer.mu is None and answer.per_objective is None and not answer.text:
                 continue
-            self.labeled_feedback += 1
-            labels = self._answer_labels(answer)
-            for j, label in enumerate(labels):
+            kept += 1
+            for j, label in enumerate(self._answer_labels(answer)):
                 if label is None:
                     continue
                 hl = [(h.segment, h.start, h.stop, h.best) for h in answer.highlights
                       if h.objective in (j, self.features[j])] if self.use_highlights else []
-                mask = highlight_mask(hl, T, self.highlight_gamma)
+                mask = highlight_mask(hl, self.segment_len, self.highlight_gamma)
                 self.objective_data[j].add(pairs.seg0[i], pairs.seg1[i], label, mask)
-        self.rounds += 1
+        return kept
+
+    def _update_reward(self, first: bool) -> None:
+        """Train every objective's ensemble, update Ω_w, relabel the buffer with r_Ω."""
+        model = self.reward_model
+        assert isinstance(model, MultiObjectiveReward)
         self._train_objectives()
         self._update_weights()
-        relabel_replay_buffer(self.replay_buffer, model.predict)
-        self.reward_ready = True
-        self._attach_hooks()
-        self._record_pebble()
+        relabel_replay_buffer(self.replay_buffer, model.predict)  # type: ignore[arg-type]
         self._record_mosaic()
-        if self.verbose >= 1:
-            accs = [u.accuracy if u else float("nan") for u in self.objective_updates]
-            print(f"MOSAIC round {self.rounds} at step {self.num_timesteps}: feedback "
-                  f"{self.feedback}/{self.max_feedback}, weights {np.round(model.weights, 3)}, "
-                  f"accuracy per objective {np.round(accs, 3)}")
-        return True
+
+    def _round_summary(self) -> str:
+        model = self.reward_model
+        assert isinstance(model, MultiObjectiveReward)
+        accs = [u.accuracy if u else float("nan") for u in self.objective_updates]
+        return (f"MOSAIC round {self.rounds} at step {self.num_timesteps}: feedback "
+                f"{self.feedback}/{self.max_feedback}, weights {np.round(model.weights, 3)}, "
+                f"accuracy per objective {np.round(accs, 3)}")
 
     def _train_objectives(self) -> None:
         model = self.reward_model

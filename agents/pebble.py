@@ -40,9 +40,14 @@ from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, ReplayB
 from agents.entropy import StateEntropy
 from agents.query_selection import QUERY_SELECTORS, select_queries
 from agents.reward_models import PRECISIONS, RewardEnsemble, TrainResult, relabel_replay_buffer
-from agents.segments import PreferenceDataset, TrueRewardReplayBuffer, sample_segment_pairs
+from agents.segments import (
+    PreferenceDataset,
+    SegmentPairs,
+    TrueRewardReplayBuffer,
+    sample_segment_pairs,
+)
 from oracles.protocols import ComparisonTeacher
-from oracles.queries import Comparison
+from oracles.queries import Comparison, ComparisonAnswer
 from oracles.recording import RecordingTeacher
 from oracles.scripted import MARGIN_KEY, TRUE_REWARDS_KEY
 from oracles.store import LabelStore
@@ -397,48 +402,83 @@ class PEBBLE(SAC):
         )
 
     def _feedback_round(self, first: bool) -> bool:
-        """Ask one round of queries, update the reward, relabel; False if no segments yet."""
-        buf = self.replay_buffer
-        assert isinstance(buf, TrueRewardReplayBuffer) and self.reward_model is not None
+        """Ask one round of queries, update the reward, relabel; False if no segments yet.
+
+        The steps are methods a subclass (MOSAIC) overrides one by one: draw candidates, choose
+        the queries, build each query, keep the answers, update the reward model.
+        """
         assert self.recorder is not None
         n = min(self.reward_batch, self.max_feedback - self.feedback)
-        method = "uniform" if first else self.query_selection
-        pool = n if method == "uniform" else n * self.large_batch
-        pairs = sample_segment_pairs(buf, pool, self.segment_len, self.query_rng)
+        pairs = self._sample_candidates(n if first else n * self.large_batch)
         if pairs is None:
             return False
+        idx = self._choose_queries(pairs, n, first)
+        margin = self._margin(self.replay_buffer)  # type: ignore[arg-type]
+        answers = []
+        for i in map(int, idx):
+            answers.append((i, self.recorder.compare(self._make_query(pairs, i, margin))))
+            self.feedback += 1
+        self.labeled_feedback += self._keep_answers(pairs, answers)
+        self.rounds += 1
+        self._update_reward(first)
+        self.reward_ready = True
+        self._attach_hooks()
+        self._record_pebble()
+        if self.verbose >= 1:
+            print(self._round_summary())
+        return True
+
+    def _sample_candidates(self, n: int) -> SegmentPairs | None:
+        """``n`` candidate segment pairs from the buffer (None while it has no segment)."""
+        buf = self.replay_buffer
+        assert isinstance(buf, TrueRewardReplayBuffer)
+        return sample_segment_pairs(buf, n, self.segment_len, self.query_rng)
+
+    def _choose_queries(self, pairs: SegmentPairs, n: int, first: bool) -> np.ndarray:
+        """Indices of the ``n`` candidates to ask about (uniform in the first round)."""
         model = self.reward_model
-        labelled = self.dataset.features() if len(self.dataset) else None
-        idx = select_queries(
-            method,
+        assert model is not None
+        return select_queries(
+            "uniform" if first else self.query_selection,
             n,
             rng=self.query_rng,
             probs=lambda: model.preference_probs(pairs.seg0, pairs.seg1),
             features=pairs.features,
-            labelled=labelled,
+            labelled=self.dataset.features() if len(self.dataset) else None,
             n_pool=len(pairs),
         )
-        margin = self._margin(buf)
-        keep, labels = [], []
-        for i in idx:
-            context: dict[str, Any] = {
-                "source": "pebble",
-                "timestep": int(self.num_timesteps),
-                "round": self.rounds,
-            }
-            if self.shares_true_reward:
-                context[TRUE_REWARDS_KEY] = [pairs.true0[i].tolist(), pairs.true1[i].tolist()]
-                context[MARGIN_KEY] = margin
-            query = Comparison(pairs.seg0[i], pairs.seg1[i], context=context)
-            answer = self.recorder.compare(query)
-            self.feedback += 1
-            if answer.mu is not None:
-                keep.append(int(i))
-                labels.append(answer.mu)
-        self.labeled_feedback += len(keep)
-        self.rounds += 1
+
+    def _query_context(self, pairs: SegmentPairs, i: int, margin: float) -> dict[str, Any]:
+        """Context of candidate ``i``'s query: provenance, and true rewards for a simulation."""
+        context: dict[str, Any] = {
+            "source": type(self).__name__.lower(),
+            "timestep": int(self.num_timesteps),
+            "round": self.rounds,
+        }
+        if self.shares_true_reward:
+            context[TRUE_REWARDS_KEY] = [pairs.true0[i].tolist(), pairs.true1[i].tolist()]
+            context[MARGIN_KEY] = margin
+        return context
+
+    def _make_query(self, pairs: SegmentPairs, i: int, margin: float) -> Comparison:
+        """The comparison of candidate ``i``."""
+        context = self._query_context(pairs, i, margin)
+        return Comparison(pairs.seg0[i], pairs.seg1[i], context=context)
+
+    def _keep_answers(
+        self, pairs: SegmentPairs, answers: list[tuple[int, ComparisonAnswer]]
+    ) -> int:
+        """Add the round's answers to the training data; returns how many were not skipped."""
+        keep = [i for i, answer in answers if answer.mu is not None]
         if keep:
-            self.dataset.add(pairs.seg0[keep], pairs.seg1[keep], np.asarray(labels))
+            labels = np.asarray([answer.mu for _, answer in answers if answer.mu is not None])
+            self.dataset.add(pairs.seg0[keep], pairs.seg1[keep], labels)
+        return len(keep)
+
+    def _update_reward(self, first: bool) -> None:
+        """Retrain the ensemble on every label so far and relabel the buffer."""
+        model = self.reward_model
+        assert model is not None
         if len(self.dataset):
             assert self.dataset.seg0 is not None and self.dataset.seg1 is not None
             self.last_reward_update = model.train(
@@ -449,24 +489,21 @@ class PEBBLE(SAC):
                 max_epochs=self.reward_max_epochs,
                 target_accuracy=self.reward_target_accuracy,
             )
-            relabel_replay_buffer(buf, model.predict)
+            relabel_replay_buffer(self.replay_buffer, model.predict)  # type: ignore[arg-type]
         elif first:
             warnings.warn(
                 "PEBBLE's first feedback round got no labels (every query was skipped); the "
                 "agent goes on with an untrained reward model",
-                stacklevel=2,
+                stacklevel=3,
             )
-        self.reward_ready = True
-        self._attach_hooks()
-        self._record_pebble()
-        if self.verbose >= 1:
-            acc = self.last_reward_update.accuracy if self.last_reward_update else float("nan")
-            print(
-                f"PEBBLE round {self.rounds} at step {self.num_timesteps}: feedback "
-                f"{self.feedback}/{self.max_feedback}, labelled {self.labeled_feedback}, reward "
-                f"accuracy {acc:.3f}"
-            )
-        return True
+
+    def _round_summary(self) -> str:
+        acc = self.last_reward_update.accuracy if self.last_reward_update else float("nan")
+        return (
+            f"{type(self).__name__} round {self.rounds} at step {self.num_timesteps}: feedback "
+            f"{self.feedback}/{self.max_feedback}, labelled {self.labeled_feedback}, reward "
+            f"accuracy {acc:.3f}"
+        )
 
     def _reset_critic(self) -> None:
         """Re-initialize the critic and its target, and restart the critic's optimizer."""

@@ -154,6 +154,12 @@ class SegmentPairs:
     """True per-step rewards of the first segments, shape (N, T)."""
     true1: np.ndarray
     """True per-step rewards of the second segments, shape (N, T)."""
+    slots: np.ndarray | None = None
+    """Buffer slot of every step, shape (2, N, T) (first segments, then second); None when the
+    pairs did not come from a buffer."""
+    envs: np.ndarray | None = None
+    """Env column of every step, shape (2, N, T), so ``buffer.x[slots, envs]`` reads any
+    per-transition array of the buffer along the segments."""
 
     def __len__(self) -> int:
         return self.seg0.shape[0]
@@ -213,7 +219,7 @@ def sample_segment_pairs(
     act = buffer.actions[slots, envs].reshape(*slots.shape, -1)
     seg = np.concatenate([obs, act], axis=-1).astype(np.float32)
     true = buffer.true_rewards[slots, envs]
-    return SegmentPairs(seg[0], seg[1], true[0], true[1])
+    return SegmentPairs(seg[0], seg[1], true[0], true[1], slots=slots, envs=np.array(envs))
 
 
 @dataclass

@@ -57,12 +57,11 @@ def test_rounds_labels_and_weights(trained):
 
 def test_pairs_carry_the_buffer_vectors(trained):
     model, _, _, _ = trained
-    pairs, vec0, vec1 = model._sample_pairs(6)
+    pairs = model._sample_candidates(6)
+    vec0, vec1 = model._vector_rewards(pairs)
     # LinearReward stores w . r as the true reward: it must match the vectors found by slot
     np.testing.assert_allclose(vec0 @ W, pairs.true0, atol=1e-4)
     np.testing.assert_allclose(vec1 @ W, pairs.true1, atol=1e-4)
-    buf = model.replay_buffer
-    assert buf.true_rewards.dtype == np.float32  # restored after the slot-index trick
 
 
 def test_buffer_holds_r_omega(trained):

@@ -4,8 +4,8 @@ import re
 import numpy as np
 import pytest
 import torch
-from scipy import stats
 from gymnasium import spaces
+from scipy import stats
 
 from agents.reward_models import (
     RewardEnsemble,
