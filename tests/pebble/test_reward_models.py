@@ -79,7 +79,7 @@ def test_relabel_sets_every_reward(rng):
     assert rows.shape == (25, 2, 5)
     want = np.concatenate([buf.observations[:25].reshape(25, 2, 4), buf.actions[:25]], axis=-1)
     np.testing.assert_array_equal(rows, want)
-    np.testing.assert_allclose(buf.rewards[:25], model.predict(rows), rtol=1e-6)
+    np.testing.assert_allclose(buf.rewards[:25], model.predict(rows), rtol=1e-5, atol=1e-7)
     assert np.all(buf.rewards[25:] == 0)
     np.testing.assert_array_equal(buf.true_rewards[:25], 1.0)  # kept apart, untouched
 
@@ -133,3 +133,26 @@ def test_extra_loss_sees_each_member_s_minibatches(rng):
     plain.train(seg0, seg1, mu, batch_size=16, max_epochs=2, target_accuracy=2.0)
     x = rng.normal(size=(9, 3)).astype(np.float32)
     np.testing.assert_allclose(model.predict(x), plain.predict(x), rtol=1e-6)
+
+
+def test_small_inputs_take_the_stacked_pass_and_follow_weight_changes(rng):
+    """One row (a new env step) goes through the stacked pass; it must track every update."""
+    seg0, seg1, mu, _ = _pairs(rng, 40)
+    model = RewardEnsemble(3, n_members=3, hidden_sizes=(16, 16), seed=0, precision="float32")
+    x = rng.normal(size=(5, 3)).astype(np.float32)
+    big = np.concatenate([x, rng.normal(size=(100, 3)).astype(np.float32)])  # chunked path
+
+    def check():
+        with torch.no_grad():
+            want = model.forward(torch.as_tensor(x)).numpy()
+        np.testing.assert_allclose(model.predict(x, members=True), want, rtol=1e-5, atol=1e-7)
+        np.testing.assert_allclose(model.predict(big, members=True)[:, :5], want, rtol=1e-5,
+                                   atol=1e-7)
+
+    check()
+    model.train(seg0, seg1, mu, max_epochs=3)  # optimizer steps change the weights in place
+    check()
+    other = RewardEnsemble(3, n_members=3, hidden_sizes=(16, 16), seed=5)
+    model.members.load_state_dict(other.members.state_dict())  # what SB3's load does
+    check()
+    np.testing.assert_allclose(model.predict(x), other.predict(x), rtol=1e-6)
