@@ -1,16 +1,24 @@
 #!/usr/bin/env python
 """Overhead of PEBBLE over the plain SB3 SAC it wraps: same env, steps and network sizes.
 
-    python bench/pebble_overhead.py [--steps 3000] [--metaworld]
+    python bench/pebble_overhead.py [--schedule paper|dense] [--precision auto|float32|bfloat16]
+                                    [--metaworld]
 
 Both runs go at the same time in two processes (one torch thread each), so load from other
-programs on the machine hits both alike. REDUCED budget (stated in the output): 3,000 steps on
-Pendulum-v1 with SAC 256x256 and a 3 x 256 reward ensemble, 1,000 seed steps, 1,000 pre-training
-steps and three feedback rounds of 50 queries (150 labels in 3,000 steps, far denser feedback
-than the paper's). PEBBLE's time is broken down by part so the reward-learning cost (which grows
-with the labels) can be told apart from the per-step bookkeeping. ``--metaworld`` also measures
-steps/s of PEBBLE and SAC on Meta-world button-press-v3 with the paper's networks (900
-steps, 300 of them random), the figure that sizes a paper-scale (1M step) run.
+programs on the machine hits both alike. REDUCED budgets (stated in the output), Pendulum-v1,
+SAC 256x256 and a 3 x 256 reward ensemble with PEBBLE's defaults (up to 50 epochs per update),
+1,000 seed steps and 1,000 pre-training steps (the paper: 9,000), then
+
+- ``paper`` (default): the feedback interval of the paper's Meta-world runs, 50 queries every
+  5,000 steps; 12,000 steps, three rounds, 150 labels.
+- ``dense``: a stress case, 50 queries every 500 steps; 3,000 steps, three rounds, 150 labels
+  (ten times the paper's feedback density).
+
+PEBBLE's time is broken down by part so that the reward-learning cost (which grows with the
+labels) can be told apart from the per-step bookkeeping. ``--metaworld`` measures steps/s of
+PEBBLE and SAC on Meta-world button-press-v3 with the paper's networks (900 steps, 300 of them
+random), times one reward minibatch there, and projects the wall time of the paper's full
+1M-step schedule (a round of 50 every 5,000 steps, 10 epochs per round at most, as its scripts).
 """
 
 from __future__ import annotations
@@ -104,13 +112,37 @@ def run(job: tuple) -> dict:
             "MlpPolicy", env, ScriptedTeacher("oracle", rng=0),
             label_store=Path(tmp) / "labels.sqlite", max_feedback=args.max_feedback,
             reward_batch=args.reward_batch, num_interact=args.num_interact,
-            unsup_steps=args.unsup_steps, **_sac_kwargs(args),
+            unsup_steps=args.unsup_steps, reward_precision=args.precision, **_sac_kwargs(args),
         )
         start = time.perf_counter()
         model.learn(args.steps, callback=MarkTrainingStart())
         end = time.perf_counter()
     return {"kind": kind, "seconds": end - start, "parts": dict(parts), "labels": model.feedback,
-            "train_sps": (args.steps - args.learning_starts) / (end - marks["train_start"])}
+            "train_sps": (args.steps - args.learning_starts) / (end - marks["train_start"]),
+            "train_dtype": model.reward_model.train_dtype,
+            "minibatch_s": _minibatch_seconds(_obs_act_dim(env), args.precision)}
+
+
+def _obs_act_dim(env) -> int:
+    from gymnasium import spaces
+
+    return spaces.flatdim(env.observation_space) + spaces.flatdim(env.action_space)
+
+
+def _minibatch_seconds(input_dim: int, precision: str, pairs: int = 1280) -> float:
+    """Seconds per reward-training minibatch (128 pairs of 50 steps, 3 x 256 members)."""
+    import numpy as np
+
+    from agents.reward_models import RewardEnsemble
+
+    rng = np.random.default_rng(0)
+    seg = rng.normal(size=(2, pairs, 50, input_dim)).astype(np.float32)
+    mu = (rng.random(pairs) < 0.5).astype(np.float32)
+    model = RewardEnsemble(input_dim, seed=0, precision=precision)  # type: ignore[arg-type]
+    model.train(seg[0, :128], seg[1, :128], mu[:128], max_epochs=1)  # warm-up
+    start = time.perf_counter()
+    model.train(seg[0], seg[1], mu, max_epochs=1, target_accuracy=2.0)
+    return (time.perf_counter() - start) / (pairs // 128)
 
 
 def _child(job: tuple, queue) -> None:
@@ -130,12 +162,20 @@ def compare(env_id: str, args: argparse.Namespace) -> tuple[dict, dict]:
     return results["sac"], results["pebble"]
 
 
+SCHEDULES = {
+    "paper": {"steps": 12000, "num_interact": 5000},
+    "dense": {"steps": 3000, "num_interact": 500},
+}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--steps", type=int, default=3000)
+    parser.add_argument("--schedule", choices=sorted(SCHEDULES), default="paper")
+    parser.add_argument("--precision", choices=["auto", "float32", "bfloat16"], default="auto")
+    parser.add_argument("--steps", type=int, help="env steps (default: the schedule's)")
     parser.add_argument("--learning-starts", type=int, default=1000)
     parser.add_argument("--unsup-steps", type=int, default=1000)
-    parser.add_argument("--num-interact", type=int, default=500)
+    parser.add_argument("--num-interact", type=int, help="default: the schedule's")
     parser.add_argument("--reward-batch", type=int, default=50)
     parser.add_argument("--max-feedback", type=int, default=150)
     parser.add_argument("--batch-size", type=int, default=256)
@@ -143,12 +183,17 @@ def main() -> None:
     parser.add_argument("--metaworld", action="store_true")
     parser.add_argument("--mw-steps", type=int, default=900)
     args = parser.parse_args()
+    for key, value in SCHEDULES[args.schedule].items():
+        if getattr(args, key) is None:
+            setattr(args, key, value)
 
     sac, pebble = compare("Pendulum-v1", args)
-    print(f"PEBBLE vs SAC overhead on Pendulum-v1 (REDUCED budget: {args.steps} steps, SAC "
-          f"{'x'.join(map(str, args.net_arch))}, batch {args.batch_size}, "
-          f"{args.learning_starts} seed + {args.unsup_steps} pre-training steps, "
-          f"{pebble['labels']} queries; run side by side on {os.cpu_count()} cores)\n")
+    print(f"PEBBLE vs SAC overhead on Pendulum-v1, {args.schedule} schedule (REDUCED budget: "
+          f"{args.steps} steps, SAC {'x'.join(map(str, args.net_arch))}, batch "
+          f"{args.batch_size}, {args.learning_starts} seed + {args.unsup_steps} pre-training "
+          f"steps, {pebble['labels']} queries, {args.reward_batch} every {args.num_interact} "
+          f"steps; reward training in {pebble['train_dtype']} (precision={args.precision}); "
+          f"run side by side on {os.cpu_count()} cores)\n")
     print("| run | wall [s] | steps/s (all) | steps/s (after random steps) |")
     print("|---|---|---|---|")
     for r, name in ((sac, "SAC (SB3)"), (pebble, "PEBBLE")):
@@ -183,6 +228,31 @@ def main() -> None:
         for r, name in ((sac, "SAC (SB3)"), (pebble, "PEBBLE")):
             sps = r["train_sps"]
             print(f"| {name} | {sps:.1f} | {1e6 / sps / 3600:.0f} |")
+        project_paper_run(sac, pebble, max_feedback=10000)
+
+
+def project_paper_run(sac: dict, pebble: dict, max_feedback: int, steps: int = 1_000_000,
+                      first: int = 10_000, interval: int = 5000, batch: int = 50,
+                      epochs: int = 10) -> None:
+    """Print the projected wall time of the paper's Meta-world schedule from measured rates.
+
+    Reward training is costed as if every round ran all ``epochs`` (an upper bound: a round
+    stops early once the training accuracy passes 0.97).
+    """
+    import math
+
+    rounds = 1 + (steps - first) // interval
+    minibatches = sum(
+        epochs * math.ceil(min(batch * r, max_feedback) / 128) for r in range(1, rounds + 1)
+    )
+    sac_h = steps / sac["train_sps"] / 3600
+    step_h = steps / pebble["train_sps"] / 3600
+    reward_h = minibatches * pebble["minibatch_s"] / 3600
+    print(f"\nProjected paper schedule (1M steps, {rounds} rounds of {batch}, up to "
+          f"{max_feedback} labels, <= {epochs} epochs per round; one reward minibatch = "
+          f"{pebble['minibatch_s'] * 1e3:.0f} ms in {pebble['train_dtype']}): SAC {sac_h:.1f} h, "
+          f"PEBBLE {step_h:.1f} h of steps + {reward_h:.1f} h of reward training "
+          f"= {(step_h + reward_h) / sac_h:.2f}x SAC")
 
 
 if __name__ == "__main__":

@@ -1,23 +1,40 @@
-"""Find a real catch deliberately, then a near-miss start W0 from it; record both.
+"""Find a real catch deliberately, make it robust, then a near-miss start W0 from it; record all.
+
+The ball collides with the cup and with the arm links, hand and post (the bundled model).
 
 Step 1 (catch): CMA-ES (package ``cma``) on the 30 weights of the three pitch joints (shoulder
 pitch, elbow, wrist: the arm acts in the vertical x-z plane, yaw and roll stay 0), minimizing
 the camera cost minus 1 for a hit, from W = 0 with sigma 0.4 rad, restarting with new seeds
 until a catch is found. Every catch is re-checked: the ball must rest inside the upright cup.
 
+Step 1b (robust catch): a first catch is a knife edge (about 10 % of its neighbours at the
+learners' exploration sigma0 = 0.02 rad also catch). CMA-ES in all 50 weights from the catch
+(step 0.03 rad, population 16) maximizes the hit rate of ``--robust-k`` perturbations
+W + sigma0 * N(0, I) (fresh each generation, shared by the population), with the mean clipped
+camera cost as a tie-breaker; every 10 generations the mean is scored on 100 fixed
+perturbations, and the best-scoring mean is kept.
+
 Step 2 (near miss): move from the catch along random directions in the full 50-dimensional
-weight space (all five joints) and keep the nearest point on each ray that misses with a camera
-cost of 1-2 cup radii; among those, choose the start from which most short PIBB and random
-optimization runs (objective teacher) reach a hit within 80 roll-outs.
+weight space (all five joints) and keep the farthest point on each ray that misses with a
+camera cost of 1-2 cup radii; among those, choose a start from which both learners (objective
+teachers) reach the stop rule within 80 roll-outs in most runs.
 
-Step 2 in detail: 64 random unit rays (seed 1); along each, from scale 0.4 down to 0.1 (50-D
-norm, rad), the largest scale that misses with cost in [r, 2r]; the first ``--candidates``
-(largest scales) get 10 PIBB and 10 random-optimization runs each (objective teachers,
-sigma0 = 0.02 rad); the start kept is the one whose worse learner succeeds most often, ties
-broken by the later first hit.
+Step 2 in detail: 64 random unit rays (seed 1); along each, from scale ``--max-scale`` (0.8)
+down to 0.1 (50-D norm, rad), the largest scale that misses with cost in [r, 2r]. Points whose
+first exploration already catches (more than ``--max-initial-hit-rate`` = 5 % of 100 samples
+w0 + sigma0 N(0, I), for every sigma0 tried) are skipped, so that teaching, not luck, decides
+a run; the first ``--candidates`` of the rest (largest scales) get 10 PIBB and 10
+random-optimization runs (objective teachers) for each initial exploration sigma0 in
+``--sigma0s`` (0.02 and 0.03 rad, the same for both learners). A (start, sigma0) qualifies when
+both learners hit in all but at most one of 10 runs (the study: one failed run per condition)
+and reach the stop rule in most (``--min-success`` = 6); among those the latest mean first hit
+is kept, so that runs are decided by teaching, as in the study (first hits of 19-36
+roll-outs), rather than by a lucky first exploration; if none qualifies, the one with the
+fewest runs without a hit. ``--reuse-catch`` redoes only step 2 from the recorded catch.
 
-Run: ``nice -n 10 .venv/bin/python tools/find_cup_start.py`` (about 5 minutes on 2 cores).
-Writes ``prefenvs/assets/cup_and_ball_start.npz`` with ``w0`` (5, 10), ``catch`` (5, 10),
+Run: ``nice -n 10 .venv/bin/python tools/find_cup_start.py`` (about 4 minutes on 2 cores).
+Writes ``prefenvs/assets/cup_and_ball_start.npz`` with ``w0`` (5, 10), ``catch`` (5, 10, the
+robust one), ``first_catch``, ``robustness`` (hit rate of 100 perturbations of the catch),
 ``sigma0``, ``cost0``, ``scale``, ``ray`` and the search log.
 """
 
@@ -30,7 +47,7 @@ import time
 import cma
 import numpy as np
 
-from prefenvs.envs.cup_and_ball import START_ASSET, CupAndBallSim
+from prefenvs.envs.cup_and_ball import START_ASSET, CupAndBallSim, load_start
 
 PLANAR = (1, 3, 4)
 
@@ -62,6 +79,43 @@ def find_catch(sim: CupAndBallSim, seed: int, max_evals: int, sigma: float) -> n
             best = planar_to_full(xs[np.argmax(out.hit)])[0]
             break
     return best
+
+
+def robust_hit_rate(sim: CupAndBallSim, W: np.ndarray, sigma: float, n: int = 100,
+                    seed: int = 99) -> float:
+    """Fraction of ``n`` perturbations W + sigma * N(0, I) (fixed seed) that catch."""
+    noise = np.random.default_rng(seed).normal(size=(n, 5, 10))
+    return float(sim.run(W.reshape(1, 5, 10) + sigma * noise).hit.mean())
+
+
+def make_robust(sim: CupAndBallSim, catch: np.ndarray, sigma: float, generations: int,
+                k: int = 12, seed: int = 7) -> tuple[np.ndarray, float, list[str]]:
+    """CMA-ES from ``catch`` on the hit rate of k perturbations (step 1b of the docstring).
+
+    Returns the most robust generation mean (5, 10), its hit rate and a log.
+    """
+    r = sim.geometry.cup_radius
+    es = cma.CMAEvolutionStrategy(catch.reshape(-1), 0.03, {
+        "seed": seed, "popsize": 16, "verbose": -9})
+    rng = np.random.default_rng(seed)
+    best, best_rate = catch.copy(), robust_hit_rate(sim, catch, sigma)
+    log = [f"first catch: hit rate {best_rate:.2f} at sigma {sigma}"]
+    for gen in range(1, generations + 1):
+        xs = np.array(es.ask())
+        noise = sigma * rng.normal(size=(k, 50))
+        out = sim.run((xs[:, None, :] + noise[None]).reshape(-1, 50))
+        hits = out.hit.reshape(len(xs), k).mean(axis=1)
+        cost = np.clip(out.cost.reshape(len(xs), k) / (2 * r), 0, 2).mean(axis=1)
+        es.tell(list(xs), list(-hits + 0.3 * cost))
+        if gen % 10 == 0:
+            mean = es.mean.reshape(5, 10)
+            rate = robust_hit_rate(sim, mean, sigma)
+            line = f"generation {gen}: hit rate of the mean {rate:.2f} (step {es.sigma:.3f})"
+            print(line, flush=True)
+            log.append(line)
+            if rate > best_rate:
+                best, best_rate = mean.copy(), rate
+    return best, best_rate, log
 
 
 def near_misses(sim: CupAndBallSim, catch: np.ndarray, seed: int = 1, n_dirs: int = 64,
@@ -111,10 +165,30 @@ def learnability(w0: np.ndarray, sigma0: float, runs: int = 10) -> dict[str, dic
             res = list(ex.map(_learn, [(w0, sigma0, s, method) for s in range(runs)]))
             summary[method] = {
                 "success": sum(x[2] for x in res),
+                "no_hit": sum(x[0] is None for x in res),
                 "first_hit": float(np.mean([x[0] or 80 for x in res])),
                 "hit_ratio": float(np.mean([x[1] for x in res])),
             }
     return summary
+
+
+def _robust_catch(sim: CupAndBallSim, args: argparse.Namespace) -> tuple | None:
+    """Steps 1 and 1b, or the recorded ones with ``--reuse-catch``."""
+    if args.reuse_catch:
+        rec = load_start()
+        log = [str(x) for x in rec["log"] if not str(x).startswith("ray ")]
+        return rec["first_catch"], rec["catch"], float(rec["robustness"]), log
+    catch = None
+    for seed in range(args.seeds):
+        catch = find_catch(sim, seed, args.max_evals, args.sigma)
+        if catch is not None:
+            break
+    if catch is None:
+        print("no catch found", file=sys.stderr)
+        return None
+    robust, robustness, log = make_robust(sim, catch, args.sigma0, args.robust_generations,
+                                          k=args.robust_k)
+    return catch, robust, robustness, log
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -123,40 +197,66 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--max-evals", type=int, default=6000)
     p.add_argument("--seeds", type=int, default=6)
     p.add_argument("--sigma", type=float, default=0.4, help="CMA-ES step size [rad]")
-    p.add_argument("--sigma0", type=float, default=0.02, help="learners' exploration [rad]")
-    p.add_argument("--candidates", type=int, default=6)
+    p.add_argument("--sigma0", type=float, default=0.02,
+                   help="exploration the catch is made robust to [rad]")
+    p.add_argument("--sigma0s", type=float, nargs="+", default=[0.02, 0.03],
+                   help="learners' initial explorations tried with each start [rad]")
+    p.add_argument("--candidates", type=int, default=16)
+    p.add_argument("--robust-generations", type=int, default=60)
+    p.add_argument("--robust-k", type=int, default=12)
+    p.add_argument("--max-scale", type=float, default=0.8, help="farthest start (50-D norm)")
+    p.add_argument("--max-initial-hit-rate", type=float, default=0.05,
+                   help="most hits among 100 samples of the learners' first exploration")
+    p.add_argument("--min-success", type=int, default=6,
+                   help="runs of 10 each learner must finish by the stop rule")
+    p.add_argument("--reuse-catch", action="store_true",
+                   help="take steps 1 and 1b from the recorded start file, redo step 2")
     args = p.parse_args(argv)
     sim = CupAndBallSim(nthread=2)
     t0 = time.time()
-    catch = None
-    for seed in range(args.seeds):
-        catch = find_catch(sim, seed, args.max_evals, args.sigma)
-        if catch is not None:
-            break
-    if catch is None:
-        print("no catch found", file=sys.stderr)
+    found = _robust_catch(sim, args)
+    if found is None:
         return 1
+    first_catch, catch, robustness, log = found
     out = sim.run(catch[None])
-    print(f"catch after {time.time() - t0:.0f} s: hit {out.hit[0]}, cost {out.cost[0]:.4f}, "
-          f"tracking {out.tracking_error[0] * 1e3:.2f} mrad", flush=True)
-    rows = near_misses(sim, catch)
+    if not out.hit[0]:
+        print("the robust catch does not catch itself", file=sys.stderr)
+        return 1
+    print(f"robust catch after {time.time() - t0:.0f} s: hit rate {robustness:.2f}, cost "
+          f"{out.cost[0]:.4f}, tracking {out.tracking_error[0] * 1e3:.2f} mrad", flush=True)
+    rows = near_misses(sim, catch, scales=np.linspace(0.1, args.max_scale, 29)[::-1])
     print(f"{len(rows)} near misses", flush=True)
-    best, best_key, log = None, None, []
-    for k, scale, cost, w0 in rows[: args.candidates]:
-        s = learnability(w0.reshape(-1), args.sigma0)
-        line = (f"ray {k} scale {scale:.3f} cost {cost:.4f}: PIBB {s['pibb']}, "
-                f"RO {s['ro']}")
-        print(line, flush=True)
-        log.append(line)
-        # most runs of both learners succeed; then the later first hit (no free catch)
-        key = (min(s["pibb"]["success"], s["ro"]["success"]),
-               min(s["pibb"]["first_hit"], s["ro"]["first_hit"]))
-        if best_key is None or key > best_key:
-            best, best_key = (k, scale, cost, w0), key
-    k, scale, cost, w0 = best
-    np.savez(START_ASSET, w0=w0, catch=catch, sigma0=args.sigma0, cost0=cost, scale=scale,
-             ray=k, log=np.array(log))
-    print(f"wrote {START_ASSET}: ray {k}, scale {scale:.3f}, cost {cost:.4f} "
+    best, best_key, tried = None, None, 0
+    for k, scale, cost, w0 in rows:
+        if tried == args.candidates:
+            break
+        initial = {sig: robust_hit_rate(sim, w0, sig) for sig in args.sigma0s}
+        if max(initial.values()) > args.max_initial_hit_rate:
+            continue
+        tried += 1
+        for sig in args.sigma0s:
+            s = learnability(w0.reshape(-1), sig)
+            line = (f"ray {k} scale {scale:.3f} cost {cost:.4f} sigma0 {sig} initial hit rate "
+                    f"{initial[sig]:.2f}: PIBB {s['pibb']}, RO {s['ro']}")
+            print(line, flush=True)
+            log.append(line)
+            # both learners learn in most runs (a hit in all but at most one of 10, the stop
+            # rule in most); among those the later first hit (teaching, not the first
+            # exploration, finds the cup); else the fewest runs without a hit
+            no_hit = max(s["pibb"]["no_hit"], s["ro"]["no_hit"])
+            worst = min(s["pibb"]["success"], s["ro"]["success"])
+            good = no_hit <= 1 and worst >= args.min_success
+            key = ((True, min(s["pibb"]["first_hit"], s["ro"]["first_hit"])) if good
+                   else (False, -no_hit + worst / 100))
+            if best_key is None or key > best_key:
+                best, best_key = (k, scale, cost, w0, sig), key
+    if best is None:
+        print("no near miss passes the initial-hit filter", file=sys.stderr)
+        return 1
+    k, scale, cost, w0, sigma0 = best
+    np.savez(START_ASSET, w0=w0, catch=catch, first_catch=first_catch, robustness=robustness,
+             sigma0=sigma0, cost0=cost, scale=scale, ray=k, log=np.array(log))
+    print(f"wrote {START_ASSET}: ray {k}, scale {scale:.3f}, cost {cost:.4f}, sigma0 {sigma0} "
           f"({time.time() - t0:.0f} s)")
     return 0
 

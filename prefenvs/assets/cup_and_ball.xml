@@ -6,6 +6,9 @@
   <default>
     <joint damping="0.05" armature="0.02" limited="false"/>
     <geom contype="0" conaffinity="0" rgba="0.6 0.6 0.7 1"/>
+    <default class="link">
+      <geom contype="2" conaffinity="0" friction="0.6 0.005 0.0001" solref="0.005 1"/>
+    </default>
     <default class="cup">
       <geom contype="1" conaffinity="1" friction="0.6 0.005 0.0001" solref="0.005 1"
             rgba="0.85 0.3 0.2 1"/>
@@ -20,18 +23,22 @@
     <light pos="0.5 -1 2.5" dir="0 0.4 -1"/>
     <geom name="floor" type="plane" size="2 2 0.1" material="grid"/>
     <camera name="side" pos="0.45 -1.6 1.1" xyaxes="1 0 0 0 0.2 1"/>
-    <geom name="post" type="capsule" fromto="0 0 0 0 0 1" size="0.03" rgba="0.3 0.3 0.3 1"/>
+    <geom name="post" class="link" type="capsule" fromto="0 0 0 0 0 1" size="0.03"
+          rgba="0.3 0.3 0.3 1"/>
     <body name="upper_arm" pos="0 0 1" gravcomp="1">
       <joint name="shoulder_yaw" axis="0 0 1"/>
       <joint name="shoulder_pitch" axis="0 1 0"/>
       <joint name="shoulder_roll" axis="1 0 0"/>
-      <geom type="capsule" fromto="0 0 0 0.25 0 0" size="0.025" mass="0.4"/>
+      <geom name="upper_arm" class="link" type="capsule" fromto="0 0 0 0.25 0 0" size="0.025"
+            mass="0.4"/>
       <body name="forearm" pos="0.25 0 0" gravcomp="1">
         <joint name="elbow" axis="0 1 0"/>
-        <geom type="capsule" fromto="0 0 0 0.22 0 0" size="0.02" mass="0.3"/>
+        <geom name="forearm" class="link" type="capsule" fromto="0 0 0 0.22 0 0" size="0.02"
+              mass="0.3"/>
         <body name="hand" pos="0.22 0 0" gravcomp="1">
           <joint name="wrist" axis="0 1 0"/>
-          <geom type="capsule" fromto="0 0 0 0.11500 0 -0.01000" size="0.012" mass="0.05"/>
+          <geom name="hand" class="link" type="capsule" fromto="0 0 0 0.11500 0 -0.01000"
+                size="0.012" mass="0.05"/>
           <body name="cup" pos="0.11500 0 0" gravcomp="1">
             <geom name="base" class="cup" type="cylinder" size="0.06500 0.00500"
                   pos="0 0 -0.00500" mass="0.05"/>
@@ -61,8 +68,8 @@
     <body name="ball" pos="0.58500 0 0.77000">
       <freejoint name="ball"/>
       <geom name="ball" type="sphere" size="0.02000" mass="0.01"
-            contype="1" conaffinity="1" friction="0.6 0.005 0.0001" solref="0.005 1"
-            rgba="0.95 0.85 0.2 1"/>
+            contype="1" conaffinity="3" friction="0.6 0.005 0.0001"
+            solref="0.005 1" rgba="0.95 0.85 0.2 1"/>
       <site name="ball" size="0.003"/>
     </body>
   </worldbody>

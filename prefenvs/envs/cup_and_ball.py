@@ -3,13 +3,13 @@
 The model (:func:`model_xml`, bundled as ``prefenvs/assets/cup_and_ball.xml``) is a 5-joint arm
 (shoulder yaw, pitch and roll, elbow pitch, wrist pitch) mounted 1 m above the floor. The hand
 carries an open cylindrical cup (16 wall boxes on a disc); a 20 mm ball (10 g; it collides
-with the cup only, the arm links are transparent to it, see README) hangs from the
-cup's base on a string, a limited spatial tendon of ``string_length`` (0.23 m), so the string
-goes slack and the ball flies freely. Each joint is driven by a stiff PD servo with velocity and
-inverse-dynamics feed-forward (a position actuator with ``kp``, a velocity actuator with ``kv``
-and a motor carrying the torque the desired motion needs, from ``mj_inverse`` on the arm alone):
-the arm follows the commanded movement to within about a milliradian (see
-:attr:`Outcome.tracking_error`), while the string still pulls on the hand.
+with the cup, the arm links, the hand and the post) hangs from the cup's base on a string, a
+limited spatial tendon of ``string_length`` (0.23 m), so the string goes slack and the ball
+flies freely (the string itself passes through the arm). Each joint is driven by a stiff PD
+servo with velocity and inverse-dynamics feed-forward (a position actuator with ``kp``, a
+velocity actuator with ``kv`` and a motor carrying the torque the desired motion needs, from
+``mj_inverse`` on the arm alone): the arm follows the commanded movement to within about a
+milliradian (see :attr:`Outcome.tracking_error`), while the string still pulls on the hand.
 
 A roll-out plays x_t = x0 + W h(t) (:class:`~prefenvs.envs.rbf.RBFMovement`, 10 bases per joint,
 T = 2 s) and then holds x0 for ``hold`` seconds; all roll-outs of a batch run in C through
@@ -88,7 +88,8 @@ class CupGeometry:
 
 
 def model_xml(geometry: CupGeometry = CupGeometry(), *, timestep: float = 1 / 480,
-              kp: float = 4000.0, kv: float = 60.0, ball: bool = True) -> str:
+              kp: float = 4000.0, kv: float = 60.0, ball: bool = True,
+              arm_contacts: bool = True) -> str:
     """MJCF text of the cup-and-ball model.
 
     Args:
@@ -97,6 +98,9 @@ def model_xml(geometry: CupGeometry = CupGeometry(), *, timestep: float = 1 / 48
         kp: servo stiffness of every joint [N m / rad].
         kv: servo damping of every joint [N m s / rad].
         ball: include ball and string (False gives the bare arm used for inverse dynamics).
+        arm_contacts: the ball collides with the arm links, the hand and the post (collision
+            bit 2; the links never collide with each other or with the cup, bit 1). False makes
+            them transparent to the ball.
     """
     g = geometry
     n = 16
@@ -124,8 +128,8 @@ def model_xml(geometry: CupGeometry = CupGeometry(), *, timestep: float = 1 / 48
     ball_body = f"""    <body name="ball" pos="{cup_x + 0.47:.5f} 0 {1 - g.string_length:.5f}">
       <freejoint name="ball"/>
       <geom name="ball" type="sphere" size="{g.ball_radius:.5f}" mass="{g.ball_mass:.5g}"
-            contype="1" conaffinity="1" friction="0.6 0.005 0.0001" solref="0.005 1"
-            rgba="0.95 0.85 0.2 1"/>
+            contype="1" conaffinity="{3 if arm_contacts else 1}" friction="0.6 0.005 0.0001"
+            solref="0.005 1" rgba="0.95 0.85 0.2 1"/>
       <site name="ball" size="0.003"/>
     </body>""" if ball else ""
     tendon = f"""  <tendon>
@@ -145,6 +149,9 @@ def model_xml(geometry: CupGeometry = CupGeometry(), *, timestep: float = 1 / 48
   <default>
     <joint damping="0.05" armature="0.02" limited="false"/>
     <geom contype="0" conaffinity="0" rgba="0.6 0.6 0.7 1"/>
+    <default class="link">
+      <geom contype="2" conaffinity="0" friction="0.6 0.005 0.0001" solref="0.005 1"/>
+    </default>
     <default class="cup">
       <geom contype="1" conaffinity="1" friction="0.6 0.005 0.0001" solref="0.005 1"
             rgba="0.85 0.3 0.2 1"/>
@@ -159,18 +166,22 @@ def model_xml(geometry: CupGeometry = CupGeometry(), *, timestep: float = 1 / 48
     <light pos="0.5 -1 2.5" dir="0 0.4 -1"/>
     <geom name="floor" type="plane" size="2 2 0.1" material="grid"/>
     <camera name="side" pos="0.45 -1.6 1.1" xyaxes="1 0 0 0 0.2 1"/>
-    <geom name="post" type="capsule" fromto="0 0 0 0 0 1" size="0.03" rgba="0.3 0.3 0.3 1"/>
+    <geom name="post" class="link" type="capsule" fromto="0 0 0 0 0 1" size="0.03"
+          rgba="0.3 0.3 0.3 1"/>
     <body name="upper_arm" pos="0 0 1" gravcomp="1">
       <joint name="shoulder_yaw" axis="0 0 1"/>
       <joint name="shoulder_pitch" axis="0 1 0"/>
       <joint name="shoulder_roll" axis="1 0 0"/>
-      <geom type="capsule" fromto="0 0 0 0.25 0 0" size="0.025" mass="0.4"/>
+      <geom name="upper_arm" class="link" type="capsule" fromto="0 0 0 0.25 0 0" size="0.025"
+            mass="0.4"/>
       <body name="forearm" pos="0.25 0 0" gravcomp="1">
         <joint name="elbow" axis="0 1 0"/>
-        <geom type="capsule" fromto="0 0 0 0.22 0 0" size="0.02" mass="0.3"/>
+        <geom name="forearm" class="link" type="capsule" fromto="0 0 0 0.22 0 0" size="0.02"
+              mass="0.3"/>
         <body name="hand" pos="0.22 0 0" gravcomp="1">
           <joint name="wrist" axis="0 1 0"/>
-          <geom type="capsule" fromto="0 0 0 {cup_x:.5f} 0 -{t:.5f}" size="0.012" mass="0.05"/>
+          <geom name="hand" class="link" type="capsule" fromto="0 0 0 {cup_x:.5f} 0 -{t:.5f}"
+                size="0.012" mass="0.05"/>
           <body name="cup" pos="{cup_x:.5f} 0 0" gravcomp="1">
             <geom name="base" class="cup" type="cylinder" size="{r + t:.5f} {t / 2:.5f}"
                   pos="0 0 {-t / 2:.5f}" mass="0.05"/>

@@ -74,7 +74,7 @@ def test_recorded_catch_is_a_real_catch_and_w0_a_near_miss(sim):
     assert f["rim_z"][0, -1, 2] > 0.99
     g = sim.geometry
     assert -g.cup_depth - 1e-3 <= f["height"][0, -1] <= -g.cup_depth + 2 * g.ball_radius
-    # W0 misses by 1-2 cup radii (0.110 m recorded; 5 mm slack for other CPUs' rounding)
+    # W0 misses by 1-2 cup radii (0.093 m recorded; 5 mm slack for other CPUs' rounding)
     assert not out.hit[1] and r <= out.cost[1] <= 2 * r + 5e-3
 
 
@@ -168,11 +168,48 @@ def test_render_rgb_array():
     assert res.stdout.split("\n")[-2] == "(480, 480, 3) uint8 True"
 
 
-def test_small_costs_go_with_catches(sim, rng):
-    """Around the catch, hits and misses mix; every hit must have come down over the opening."""
-    catch = load_start()["catch"]
-    out = sim.run(catch[None] + rng.normal(0, 0.02, (24, 5, 10)))
+def test_recorded_catch_survives_exploration_and_hits_come_over_the_opening(sim, rng):
+    """The robust catch keeps most hits under the learners' exploration (the first catch the
+    search found kept 7 %); hits come down over the opening; the start's exploration rarely
+    catches."""
+    start = load_start()
+    noise = rng.normal(0, float(start["sigma0"]), (48, 5, 10))
+    out = sim.run(start["catch"][None] + noise)
     r = sim.geometry.cup_radius
-    assert 0 < out.hit.sum() < 24
+    assert out.hit.mean() >= 0.75
     assert np.mean(out.cost[out.hit] < r) >= 0.9
-    assert np.median(out.cost[~out.hit]) > np.median(out.cost[out.hit])
+    first = sim.run(start["first_catch"][None] + noise)
+    assert first.hit.mean() < out.hit.mean() - 0.3
+    near = sim.run(start["w0"][None] + noise)
+    assert near.hit.mean() <= 0.1
+
+
+def _drop_ball_on_forearm(arm_contacts: bool) -> float:
+    """Drop the ball from 3 cm above the resting forearm; closest ball-centre to axis distance."""
+    import mujoco
+
+    m = mujoco.MjModel.from_xml_string(model_xml(arm_contacts=arm_contacts))
+    d = mujoco.MjData(m)
+    d.qpos[:5], d.ctrl[:5] = X0, X0
+    mujoco.mj_forward(m, d)
+    g = m.geom("forearm").id
+    radius, half = m.geom_size[g][0], m.geom_size[g][1]
+    centre, axis = d.geom_xpos[g].copy(), d.geom_xmat[g].reshape(3, 3)[:, 2].copy()
+    # the point over the axis with slack string (0.15 m from the anchor)
+    along = np.linspace(-half, half, 41)
+    above = centre + along[:, None] * axis + [0, 0, radius + CupGeometry().ball_radius + 0.03]
+    i = int(np.argmin(np.abs(np.linalg.norm(above - d.site("anchor").xpos, axis=1) - 0.15)))
+    d.qpos[5:8], d.qpos[8:12] = above[i], [1, 0, 0, 0]
+    closest = np.inf
+    for _ in range(240):  # 0.5 s
+        mujoco.mj_step(m, d)
+        rel = d.qpos[5:8] - d.geom_xpos[g]
+        t = np.clip(rel @ axis, -half, half)
+        closest = min(closest, float(np.linalg.norm(rel - t * axis)))
+    return closest - radius - CupGeometry().ball_radius
+
+
+def test_ball_collides_with_the_arm():
+    """The ball lands on the forearm (no more than 2 mm of penetration) instead of passing."""
+    assert _drop_ball_on_forearm(arm_contacts=True) > -0.002
+    assert _drop_ball_on_forearm(arm_contacts=False) < -0.02
