@@ -36,6 +36,7 @@ plus PEBBLE's ``pebble/*``.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import gymnasium as gym
@@ -149,6 +150,16 @@ class _Optimizers:
     def load_state_dict(self, state: dict[str, Any], strict: bool = True) -> None:
         for i, opt in enumerate(self.optimizers):
             opt.load_state_dict(state[str(i)])
+
+
+@dataclass(frozen=True)
+class VectorSegmentPairs(SegmentPairs):
+    """Segment pairs with the true vector rewards of their steps (simulated teachers only)."""
+
+    vec0: np.ndarray | None = None
+    """Vector rewards along the first segments, shape (N, T, k)."""
+    vec1: np.ndarray | None = None
+    """Vector rewards along the second segments, shape (N, T, k)."""
 
 
 class MultiObjectiveReward:
@@ -439,12 +450,19 @@ class MOSAIC(PEBBLE):
             per = labels_from_records(parsed.records, self.features)
         return per if per is not None else (None,) * len(self.features)
 
-    def _vector_rewards(self, pairs: SegmentPairs) -> tuple[np.ndarray, np.ndarray]:
-        """True vector rewards along both segments of every pair, shapes (N, T, k) each."""
+    def _pool_size(self, n: int, first: bool) -> int:
+        """N candidates in the first (uniform) round, then n x large_batch."""
+        return n if first else n * self.large_batch
+
+    def _sample_candidates(self, n: int) -> VectorSegmentPairs | None:
+        """Segment pairs with the true vector rewards of their steps (read by slot)."""
+        pairs = super()._sample_candidates(n)
+        if pairs is None:
+            return None
         buf = self.replay_buffer
         assert isinstance(buf, VectorRewardReplayBuffer) and pairs.slots is not None
         vec = buf.true_vectors[pairs.slots, pairs.envs]
-        return vec[0], vec[1]
+        return VectorSegmentPairs(**vars(pairs), vec0=vec[0], vec1=vec[1])
 
     def _choose_queries(self, pairs: SegmentPairs, n: int, first: bool) -> np.ndarray:
         """Uniform in the first round, then the top ``n`` by weighted ensemble variance."""
@@ -458,8 +476,8 @@ class MOSAIC(PEBBLE):
         """The comparison of candidate ``i``, naming the objectives (and vector rewards)."""
         context = self._query_context(pairs, i, margin)
         if self.shares_true_reward:
-            vec0, vec1 = self._vector_rewards(pairs)
-            context[VECTOR_REWARDS_KEY] = [vec0[i].tolist(), vec1[i].tolist()]
+            assert isinstance(pairs, VectorSegmentPairs)
+            context[VECTOR_REWARDS_KEY] = [pairs.vec0[i].tolist(), pairs.vec1[i].tolist()]
         return Comparison(pairs.seg0[i], pairs.seg1[i], features=self.features, context=context)
 
     def _keep_answers(

@@ -409,7 +409,7 @@ class PEBBLE(SAC):
         """
         assert self.recorder is not None
         n = min(self.reward_batch, self.max_feedback - self.feedback)
-        pairs = self._sample_candidates(n if first else n * self.large_batch)
+        pairs = self._sample_candidates(self._pool_size(n, first))
         if pairs is None:
             return False
         idx = self._choose_queries(pairs, n, first)
@@ -427,6 +427,10 @@ class PEBBLE(SAC):
         if self.verbose >= 1:
             print(self._round_summary())
         return True
+
+    def _pool_size(self, n: int, first: bool) -> int:
+        """Candidates drawn for ``n`` queries: n for uniform choice, else n x large_batch."""
+        return n if first or self.query_selection == "uniform" else n * self.large_batch
 
     def _sample_candidates(self, n: int) -> SegmentPairs | None:
         """``n`` candidate segment pairs from the buffer (None while it has no segment)."""

@@ -91,8 +91,8 @@ shape (B, T) each (float32, with gradients); returns a scalar tensor.
 
 def _has_fast_bfloat16(device: th.device) -> bool:
     """Whether bfloat16 matrix products run faster than float32 here (AMX CPUs, recent GPUs)."""
-    if device.type == "cuda":
-        return bool(th.cuda.is_bf16_supported())
+    if device.type == "cuda":  # native bfloat16 tensor cores from Ampere (compute 8.x) on
+        return th.cuda.is_available() and th.cuda.get_device_capability(device)[0] >= 8
     if device.type == "cpu":
         is_amx = getattr(th.cpu, "_is_amx_tile_supported", None)
         try:
@@ -212,8 +212,8 @@ class RewardEnsemble:
         """The M reward networks, each (..., D) -> (..., 1)."""
         self.optimizer = th.optim.Adam(self.members.parameters(), lr=self.lr)
         """Adam over all members' parameters."""
-        self._params = list(self.members.parameters())
-        self._stack_key: tuple[int, ...] | None = None
+        self._stack_key: tuple[tuple[int, int, int], ...] | None = None
+        self._param_owners: tuple[tuple[nn.Module, ...], list[nn.Module]] | None = None
         self._stack: list[tuple[th.Tensor, th.Tensor] | nn.Module] | None = None
 
     # ------------------------------------------------------------------------------ predicting
@@ -267,10 +267,25 @@ class RewardEnsemble:
     def _stacked_layers(self) -> list[tuple[th.Tensor, th.Tensor] | nn.Module] | None:
         """The members' layers stacked for one batched pass, rebuilt when a weight changed.
 
+        (An optimizer that writes weights without bumping their version, such as fused Adam,
+        would need :attr:`_stack_key` reset by hand; the ensemble's own Adam is not fused.)
+
         Linear layers become (weights (M, in, out), biases (M, 1, out)); parameter-free layers
         (activations) are shared. None when a member has another layer with parameters.
         """
-        key = tuple(q._version for q in self._params)  # in-place updates bump _version
+        # the members, and storage and in-place version of every live parameter: catches
+        # optimizer steps, load_state_dict (also with assign=True), ``p.data = ...``, copies
+        # and replaced members
+        nets = tuple(self.members)
+        if self._param_owners is None or self._param_owners[0] != nets:
+            owners = [mod for mod in self.members.modules() if mod._parameters]
+            self._param_owners = (nets, owners)
+        key = tuple(
+            (id(q), q.data_ptr(), q._version)
+            for mod in self._param_owners[1]
+            for q in mod._parameters.values()
+            if q is not None
+        )
         if self._stack_key == key:
             return self._stack
         layers: list[tuple[th.Tensor, th.Tensor] | nn.Module] | None = []
@@ -286,6 +301,12 @@ class RewardEnsemble:
                 layers.append(parts[0])
         self._stack_key, self._stack = key, layers
         return layers
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        # never carry a cache into a copy
+        state["_stack_key"], state["_stack"], state["_param_owners"] = None, None, None
+        return state
 
     def _predict_small(self, rows: np.ndarray) -> np.ndarray:
         """Per-member rewards (M, N) of a few rows in one batched pass over all members.

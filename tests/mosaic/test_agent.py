@@ -58,7 +58,7 @@ def test_rounds_labels_and_weights(trained):
 def test_pairs_carry_the_buffer_vectors(trained):
     model, _, _, _ = trained
     pairs = model._sample_candidates(6)
-    vec0, vec1 = model._vector_rewards(pairs)
+    vec0, vec1 = pairs.vec0, pairs.vec1
     # LinearReward stores w . r as the true reward: it must match the vectors found by slot
     np.testing.assert_allclose(vec0 @ W, pairs.true0, atol=1e-4)
     np.testing.assert_allclose(vec1 @ W, pairs.true1, atol=1e-4)

@@ -1,3 +1,4 @@
+import copy
 import math
 import re
 
@@ -84,12 +85,12 @@ def test_relabel_sets_every_reward(rng):
     np.testing.assert_array_equal(buf.true_rewards[:25], 1.0)  # kept apart, untouched
 
 
-@pytest.mark.parametrize("precision", ["float32", "bfloat16"])
-def test_each_precision_learns_the_same_ranking(rng, precision):
+def test_bfloat16_learns_the_ranking_float32_learns(rng):
     """bfloat16 training (autocast) ranks held-out segments like float32 training does."""
     seg0, seg1, mu, w = _pairs(rng, 200)
     test, *_ = _pairs(rng, 100)
     returns = {}
+    precision = "bfloat16"
     for p in ("float32", precision):
         model = RewardEnsemble(3, n_members=2, hidden_sizes=(32,), lr=3e-3, seed=0, precision=p)
         assert model.train_dtype == p
@@ -128,6 +129,17 @@ def test_extra_loss_sees_each_member_s_minibatches(rng):
     per_epoch = [np.concatenate(seen[e * 8 : (e + 1) * 8]) for e in range(2)]
     for ids in per_epoch:
         np.testing.assert_array_equal(np.sort(ids), np.sort(np.tile(np.arange(50), 2)))
+    # the rewards handed over are the member's own rewards of the indexed pairs
+    single = RewardEnsemble(3, n_members=1, hidden_sizes=(8,), seed=0, precision="float32")
+
+    def compare(index, rewards0, rewards1):
+        with torch.no_grad():
+            own = single.members[0](torch.as_tensor(seg1[index.numpy()])).squeeze(-1)
+        torch.testing.assert_close(rewards1.detach(), own)
+        return rewards0.sum() * 0.0
+
+    single.train(seg0, seg1, mu, batch_size=16, max_epochs=1, target_accuracy=2.0,
+                 extra_loss=compare)
     # a zero term changes nothing: same seed, same weights as training without the hook
     plain = RewardEnsemble(3, n_members=2, hidden_sizes=(8,), seed=0, precision="float32")
     plain.train(seg0, seg1, mu, batch_size=16, max_epochs=2, target_accuracy=2.0)
@@ -156,3 +168,17 @@ def test_small_inputs_take_the_stacked_pass_and_follow_weight_changes(rng):
     model.members.load_state_dict(other.members.state_dict())  # what SB3's load does
     check()
     np.testing.assert_allclose(model.predict(x), other.predict(x), rtol=1e-6)
+    model.members.load_state_dict(
+        RewardEnsemble(3, n_members=3, hidden_sizes=(16, 16), seed=6).members.state_dict(),
+        assign=True,  # new Parameter objects
+    )
+    check()
+    for q in model.members.parameters():
+        q.data = q.data * 1.5  # no in-place version bump, new storage
+    check()
+    clone = copy.deepcopy(model)
+    for q in clone.members.parameters():
+        q.data.mul_(0.5)
+    with torch.no_grad():
+        want = clone.forward(torch.as_tensor(x)).numpy()
+    np.testing.assert_allclose(clone.predict(x, members=True), want, rtol=1e-5, atol=1e-7)
