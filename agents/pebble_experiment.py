@@ -178,8 +178,10 @@ def _train_one(config_data: dict[str, Any], seed: int, out_dir: str, verbose: in
     model.logger.dump(model.num_timesteps)  # last values, even when shorter than log_interval
     model.save(out / f"model_seed{seed}.zip")
     recorder.close()
+    assert model.reward_model is not None
     return {"seed": seed, "rows": rows, "seconds": seconds, "feedback": model.feedback,
-            "labeled_feedback": model.labeled_feedback}
+            "labeled_feedback": model.labeled_feedback,
+            "reward_dtype": model.reward_model.train_dtype}
 
 
 def run_pebble(config: PebbleConfig, out_dir: str | Path, verbose: int = 1) -> Path:
@@ -247,6 +249,8 @@ def _write_summary(config: PebbleConfig, results: list[dict], path: Path) -> Non
         f"({config.pebble.reward_batch} per round every {config.pebble.num_interact} steps)",
         f"- {config.total_timesteps} env steps per seed; pre-training {config.pebble.unsup_steps} "
         f"steps after {config.sac.learning_starts} seed steps",
+        f"- reward training in {', '.join(sorted({r['reward_dtype'] for r in results}))} "
+        f"(reward_precision `{config.pebble.reward_precision}`)",
         "",
         "| seed | final eval return | labels | queries | seconds | steps/s |",
         "|---|---|---|---|---|---|",

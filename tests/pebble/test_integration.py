@@ -64,6 +64,9 @@ def test_pebble_run_learns_a_reward_that_ranks_like_the_true_one(tmp_path):
         rows = list(csv.DictReader(fh))
     assert rows[-1]["timestep"] == "700" and rows[-1]["feedback"] == "75"
     model = PEBBLE.load(out / "model_seed0.zip")
+    # the arithmetic "auto" chose is on record with the run
+    summary = (out / "summary.md").read_text()
+    assert f"reward training in {model.reward_model.train_dtype}" in summary
     segments, true = _held_out_segments()
     predicted = model.reward_model.segment_returns(segments).mean(axis=0)
     rho = spearmanr(predicted, true).statistic
