@@ -9,10 +9,12 @@ until a catch is found. Every catch is re-checked: the ball must rest inside the
 
 Step 1b (robust catch): a first catch is a knife edge (about 10 % of its neighbours at the
 learners' exploration sigma0 = 0.02 rad also catch). CMA-ES in all 50 weights from the catch
-(step 0.03 rad, population 16) maximizes the hit rate of ``--robust-k`` perturbations
-W + sigma0 * N(0, I) (fresh each generation, shared by the population), with the mean clipped
-camera cost as a tie-breaker; every 10 generations the mean is scored on 100 fixed
-perturbations, and the best-scoring mean is kept.
+(step 0.03 rad, population 16) minimizes -(hit rate) + 0.3 x (mean camera cost / 2 cup radii,
+clipped to [0, 2]) over ``--robust-k`` perturbations W + sigma0 * N(0, I) (fresh each
+generation, shared by the population); the cost term shapes the search while few perturbations
+hit. Every 10 generations the mean is scored by its hit rate alone on 100 fixed perturbations,
+and the best-scoring mean is kept (its recorded ``robustness`` is therefore slightly
+optimistic; the tests check it on independent noise).
 
 Step 2 (near miss): move from the catch along random directions in the full 50-dimensional
 weight space (all five joints) and keep the farthest point on each ray that misses with a
@@ -28,11 +30,12 @@ random-optimization runs (objective teachers) for each initial exploration sigma
 ``--sigma0s`` (0.02 and 0.03 rad, the same for both learners). A (start, sigma0) qualifies when
 both learners hit in all but at most one of 10 runs (the study: one failed run per condition)
 and reach the stop rule in most (``--min-success`` = 6); among those the latest mean first hit
-is kept, so that runs are decided by teaching, as in the study (first hits of 19-36
-roll-outs), rather than by a lucky first exploration; if none qualifies, the one with the
-fewest runs without a hit. ``--reuse-catch`` redoes only step 2 from the recorded catch.
+is kept (a run without a hit counts as 80, as in the studies), so that runs are decided by
+teaching, as in the study (first hits of 19-36 roll-outs), rather than by a lucky first
+exploration; if none qualifies, the one with the fewest runs without a hit.
+``--reuse-catch`` redoes only step 2 from the recorded catch.
 
-Run: ``nice -n 10 .venv/bin/python tools/find_cup_start.py`` (about 4 minutes on 2 cores).
+Run: ``nice -n 10 .venv/bin/python tools/find_cup_start.py`` (about 6 minutes on 2 cores).
 Writes ``prefenvs/assets/cup_and_ball_start.npz`` with ``w0`` (5, 10), ``catch`` (5, 10, the
 robust one), ``first_catch``, ``robustness`` (hit rate of 100 perturbations of the catch),
 ``sigma0``, ``cost0``, ``scale``, ``ray`` and the search log.
@@ -122,8 +125,8 @@ def near_misses(sim: CupAndBallSim, catch: np.ndarray, seed: int = 1, n_dirs: in
                 scales: np.ndarray | None = None) -> list[tuple[int, float, float, np.ndarray]]:
     """Starts catch + scale * d on random unit rays d (50-D) that miss by 1-2 cup radii.
 
-    Along each ray the largest scale (searched from 0.4 down to 0.1) whose roll-out misses with
-    a camera cost in [r, 2r] is kept. Returns (ray, scale, cost, w0) sorted by scale, largest
+    Along each ray the largest of ``scales`` (default 0.4 down to 0.1) whose roll-out misses
+    with a camera cost in [r, 2r] is kept. Returns (ray, scale, cost, w0) sorted by scale, largest
     first.
     """
     rng = np.random.default_rng(seed)
@@ -176,6 +179,11 @@ def _robust_catch(sim: CupAndBallSim, args: argparse.Namespace) -> tuple | None:
     """Steps 1 and 1b, or the recorded ones with ``--reuse-catch``."""
     if args.reuse_catch:
         rec = load_start()
+        if "first_catch" not in rec or "robustness" not in rec:
+            raise SystemExit(
+                f"--reuse-catch needs a start file written by this version of the tool (with "
+                f"first_catch and robustness); {START_ASSET} has {sorted(rec)}"
+            )
         log = [str(x) for x in rec["log"] if not str(x).startswith("ray ")]
         return rec["first_catch"], rec["catch"], float(rec["robustness"]), log
     catch = None

@@ -37,8 +37,8 @@
               mass="0.3"/>
         <body name="hand" pos="0.22 0 0" gravcomp="1">
           <joint name="wrist" axis="0 1 0"/>
-          <geom name="hand" class="link" type="capsule" fromto="0 0 0 0.11500 0 -0.01000"
-                size="0.012" mass="0.05"/>
+          <geom name="hand" class="link" type="capsule"
+                fromto="0 0 0 0.11500 0 -0.02200" size="0.012" mass="0.05"/>
           <body name="cup" pos="0.11500 0 0" gravcomp="1">
             <geom name="base" class="cup" type="cylinder" size="0.06500 0.00500"
                   pos="0 0 -0.00500" mass="0.05"/>

@@ -180,8 +180,8 @@ def model_xml(geometry: CupGeometry = CupGeometry(), *, timestep: float = 1 / 48
               mass="0.3"/>
         <body name="hand" pos="0.22 0 0" gravcomp="1">
           <joint name="wrist" axis="0 1 0"/>
-          <geom name="hand" class="link" type="capsule" fromto="0 0 0 {cup_x:.5f} 0 -{t:.5f}"
-                size="0.012" mass="0.05"/>
+          <geom name="hand" class="link" type="capsule"
+                fromto="0 0 0 {cup_x:.5f} 0 -{t + 0.012:.5f}" size="0.012" mass="0.05"/>
           <body name="cup" pos="{cup_x:.5f} 0 0" gravcomp="1">
             <geom name="base" class="cup" type="cylinder" size="{r + t:.5f} {t / 2:.5f}"
                   pos="0 0 {-t / 2:.5f}" mass="0.05"/>

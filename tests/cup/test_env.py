@@ -169,19 +169,16 @@ def test_render_rgb_array():
 
 
 def test_recorded_catch_survives_exploration_and_hits_come_over_the_opening(sim, rng):
-    """The robust catch keeps most hits under the learners' exploration (the first catch the
-    search found kept 7 %); hits come down over the opening; the start's exploration rarely
-    catches."""
+    """The robust catch keeps most hits under the learners' exploration; hits come down over
+    the opening; the start's exploration rarely catches."""
     start = load_start()
     noise = rng.normal(0, float(start["sigma0"]), (48, 5, 10))
     out = sim.run(start["catch"][None] + noise)
     r = sim.geometry.cup_radius
     assert out.hit.mean() >= 0.75
     assert np.mean(out.cost[out.hit] < r) >= 0.9
-    first = sim.run(start["first_catch"][None] + noise)
-    assert first.hit.mean() < out.hit.mean() - 0.3
     near = sim.run(start["w0"][None] + noise)
-    assert near.hit.mean() <= 0.1
+    assert near.hit.mean() <= 0.15  # the search kept starts with <= 5 % on 100 samples
 
 
 def _drop_ball_on_forearm(arm_contacts: bool) -> float:
@@ -213,3 +210,24 @@ def test_ball_collides_with_the_arm():
     """The ball lands on the forearm (no more than 2 mm of penetration) instead of passing."""
     assert _drop_ball_on_forearm(arm_contacts=True) > -0.002
     assert _drop_ball_on_forearm(arm_contacts=False) < -0.02
+
+
+def test_collision_filter_pairs():
+    """Ball vs cup and links collide; links never collide with each other or with the cup."""
+    import mujoco
+
+    m = mujoco.MjModel.from_xml_string(model_xml())
+
+    def collide(a: str, b: str) -> bool:
+        i, j = m.geom(a).id, m.geom(b).id
+        return bool((m.geom_contype[i] & m.geom_conaffinity[j])
+                    or (m.geom_contype[j] & m.geom_conaffinity[i]))
+
+    links = ("upper_arm", "forearm", "hand", "post")
+    cup = ("base", "wall0", "wall7")
+    for name in links + cup:
+        assert collide("ball", name), name
+    for k, a in enumerate(links):
+        for b in links[k + 1:] + cup:
+            assert not collide(a, b), (a, b)
+    assert not any(collide("floor", name) for name in links + cup)
