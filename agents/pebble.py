@@ -39,7 +39,13 @@ from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, ReplayB
 
 from agents.entropy import StateEntropy
 from agents.query_selection import QUERY_SELECTORS, select_queries
-from agents.reward_models import PRECISIONS, RewardEnsemble, TrainResult, relabel_replay_buffer
+from agents.reward_models import (
+    PRECISIONS,
+    Precision,
+    RewardEnsemble,
+    TrainResult,
+    relabel_replay_buffer,
+)
 from agents.segments import (
     PreferenceDataset,
     SegmentPairs,
@@ -67,6 +73,15 @@ def _spaces_of(env: GymEnv | str | None) -> tuple[spaces.Space | None, spaces.Sp
         finally:
             made.close()
     return getattr(env, "observation_space", None), getattr(env, "action_space", None)
+
+
+def _check_teacher(teacher: object) -> None:
+    """Raise TypeError unless ``teacher`` is None or answers comparisons."""
+    if teacher is not None and not isinstance(teacher, ComparisonTeacher):
+        raise TypeError(
+            f"teacher must implement oracles.ComparisonTeacher (a compare(query) method), "
+            f"got {type(teacher).__name__}"
+        )
 
 
 class PEBBLE(SAC):
@@ -140,7 +155,7 @@ class PEBBLE(SAC):
         reward_batch_size: int = 128,
         reward_max_epochs: int = 50,
         reward_target_accuracy: float = 0.97,
-        reward_precision: str = "auto",
+        reward_precision: Precision = "auto",
         share_true_reward: bool | None = None,
         reset_critic: bool = True,
         learning_starts: int = 1000,
@@ -155,11 +170,7 @@ class PEBBLE(SAC):
                     "teacher must answer Comparison queries (oracles.ComparisonTeacher), got "
                     "None; PEBBLE.load(path, env, teacher=...) passes it again when resuming"
                 )
-        if teacher is not None and not isinstance(teacher, ComparisonTeacher):
-            raise TypeError(
-                f"teacher must implement oracles.ComparisonTeacher (a compare(query) method), "
-                f"got {type(teacher).__name__}"
-            )
+        _check_teacher(teacher)
         for name, value in {
             "max_feedback": max_feedback,
             "reward_batch": reward_batch,
@@ -292,7 +303,7 @@ class PEBBLE(SAC):
             n_members=self.reward_members,
             hidden_sizes=self.reward_hidden,
             lr=self.reward_lr,
-            precision=self.reward_precision,  # type: ignore[arg-type]
+            precision=self.reward_precision,
             device=self.device,
             seed=self.seed,
         )
@@ -578,11 +589,7 @@ class PEBBLE(SAC):
         Raises:
             TypeError: if ``teacher`` does not implement the comparison protocol.
         """
-        if teacher is not None and not isinstance(teacher, ComparisonTeacher):
-            raise TypeError(
-                f"teacher must implement oracles.ComparisonTeacher (a compare(query) method), "
-                f"got {type(teacher).__name__}"
-            )
+        _check_teacher(teacher)
         return super().load(
             path,
             env=env,

@@ -16,7 +16,7 @@ import contextlib
 import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any, Literal, get_args
 
 import numpy as np
 import torch as th
@@ -28,6 +28,7 @@ from torch.nn import functional as F
 __all__ = [
     "ExtraLoss",
     "PRECISIONS",
+    "Precision",
     "RewardEnsemble",
     "TrainResult",
     "bradley_terry_loss",
@@ -75,10 +76,11 @@ def preference_accuracy(returns0: np.ndarray, returns1: np.ndarray, mu: np.ndarr
 SMALL_BATCH = 64
 """Inputs of at most this many rows are predicted in one stacked pass over all members."""
 
-PRECISIONS = ("auto", "float32", "bfloat16")
-"""Accepted ``precision`` values of :class:`RewardEnsemble`."""
-
 Precision = Literal["auto", "float32", "bfloat16"]
+"""The type of a ``precision`` argument."""
+
+PRECISIONS: tuple[str, ...] = get_args(Precision)
+"""Accepted ``precision`` values of :class:`RewardEnsemble`."""
 
 ExtraLoss = Callable[[th.Tensor, th.Tensor, th.Tensor], th.Tensor]
 """A term added to one member's minibatch loss in :meth:`RewardEnsemble.train`.
@@ -254,13 +256,12 @@ class RewardEnsemble:
         flat = x.reshape(-1, self.input_dim)
         if flat.shape[0] <= SMALL_BATCH:
             out = self._predict_small(flat)
-            out = out.reshape((self.n_members, *lead))
-            return out if members else out.mean(axis=0)
-        out = np.empty((self.n_members, flat.shape[0]), dtype=np.float32)
-        with th.no_grad():
-            for start in range(0, flat.shape[0], chunk_size):
-                rows = th.as_tensor(flat[start : start + chunk_size], device=self.device)
-                out[:, start : start + chunk_size] = self.forward(rows).cpu().numpy()
+        else:
+            out = np.empty((self.n_members, flat.shape[0]), dtype=np.float32)
+            with th.no_grad():
+                for start in range(0, flat.shape[0], chunk_size):
+                    rows = th.as_tensor(flat[start : start + chunk_size], device=self.device)
+                    out[:, start : start + chunk_size] = self.forward(rows).cpu().numpy()
         out = out.reshape((self.n_members, *lead))
         return out if members else out.mean(axis=0)
 
