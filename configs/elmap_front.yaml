@@ -6,7 +6,8 @@ demo:
   n: 200                    # resample to 200 points by arc length (null keeps the file's)
   noise: 0.002              # metres of Gaussian noise on the synthetic demo
   seed: 0
-key_points: []              # extra constrained indices besides start, end and axis extrema
+  # gripper: grip           # a file's gripper column / array / field: its open/close events are key points
+key_points: []              # extra constrained indices besides the start, the end and gripper events
 optimizer:
   algorithm: nsga2          # or nsga3
   n_evals: 1000
@@ -14,3 +15,6 @@ optimizer:
   seed: 0
   log10_low: -6.0           # search box of log10(weight)
   log10_high: 6.0
+generalize:                 # reuse the front's weights on a new start and end: generalization-<i>.png
+  - start_shift: [0.0, 0.15, 0.05]   # metres, relative to the demonstration's start
+    end_shift: [0.1, -0.1, 0.0]

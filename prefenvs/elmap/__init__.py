@@ -1,16 +1,22 @@
 """The elastic-map skill model: demonstration -> reproductions -> Pareto front.
 
 Public names (stable): :func:`load_demonstration`, :func:`key_points`, :func:`reproduce`,
-:func:`objectives`, :func:`pareto_front` and :class:`ParetoFront`.
+:func:`objectives`, :func:`pareto_front` and :class:`ParetoFront`; generalization to a new
+start and end with :func:`generalization_targets` and ``ParetoFront.reproductions(targets=)``;
+gripper channels with :func:`load_gripper` and :func:`resample_signal`.
 """
 
 from prefenvs.elmap.demos import (
     count_demonstrations,
     load_demonstration,
+    load_demonstration_and_gripper,
+    load_gripper,
     resample,
+    resample_signal,
     validate_demonstration,
 )
 from prefenvs.elmap.front import ElmapProblem, ParetoFront, pareto_front
+from prefenvs.elmap.generalize import generalization_targets
 from prefenvs.elmap.keypoints import gripper_events, key_points
 from prefenvs.elmap.objectives import (
     OBJECTIVE_NAMES,
@@ -31,14 +37,18 @@ __all__ = [
     "ParetoFront",
     "angular_distance",
     "count_demonstrations",
+    "generalization_targets",
     "gripper_events",
     "key_points",
     "load_demonstration",
+    "load_demonstration_and_gripper",
+    "load_gripper",
     "normalize_weights",
     "objectives",
     "pareto_front",
     "reproduce",
     "resample",
+    "resample_signal",
     "spatial_sse",
     "synthetic_demo",
     "total_jerk",

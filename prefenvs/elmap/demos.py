@@ -44,7 +44,10 @@ __all__ = [
     "SUPPORTED_SUFFIXES",
     "count_demonstrations",
     "load_demonstration",
+    "load_demonstration_and_gripper",
+    "load_gripper",
     "resample",
+    "resample_signal",
     "validate_demonstration",
 ]
 
@@ -701,9 +704,18 @@ def load_demonstration(
     """
     if n is not None:
         n = _check_n(n)
+    _, source, collection = _open(path, key)
+    raw, name = _pick(collection, index, source)
+    if columns is not None:
+        raw = _select_columns(raw, columns, collection.names, name)
+    demo = validate_demonstration(raw, name=name)
+    return resample(demo, n) if n is not None else demo
+
+
+def _pick(collection: _Collection, index: int, source: str) -> tuple[Any, str]:
+    """Demonstration ``index`` of a file's collection and the name error messages use."""
     if isinstance(index, (bool, np.bool_)) or not isinstance(index, (int, np.integer)):
         raise TypeError(f"index must be an integer, got {index!r} ({type(index).__name__})")
-    _, source, collection = _open(path, key)
     count = collection.count
     if not -count <= index < count:
         held = (
@@ -721,7 +733,147 @@ def load_demonstration(
     raw = collection.get(i)
     if hasattr(raw, "toarray"):
         raw = raw.toarray()
-    if columns is not None:
-        raw = _select_columns(raw, columns, collection.names, name)
-    demo = validate_demonstration(raw, name=name)
-    return resample(demo, n) if n is not None else demo
+    return raw, name
+
+
+_COLUMN_FILES = (".csv", ".txt", ".npy")  # files whose gripper channel is a column
+
+
+def load_gripper(
+    path: str | os.PathLike[str], channel: int | str, index: int = 0
+) -> np.ndarray:
+    """Load the gripper signal that a demonstration file records beside the positions.
+
+    Args:
+        path: the demonstration's file (any of :data:`SUPPORTED_SUFFIXES`).
+        channel: where the signal is. ``.csv``/``.txt``/``.npy``: a column of the file's
+            ``(n, d)`` array, by index or (text files with a header row) by name.
+            ``.npz``/``.h5``/``.mat``: the name of an array, a dataset path or a struct field
+            (``"gripper"``, ``"demos/0/gripper"``, ``"dataset/gripper"``) holding ``(n,)`` or
+            ``(n, 1)`` values.
+        index: which demonstration of a file that holds several, as in
+            :func:`load_demonstration`.
+
+    Returns:
+        float64 array of shape ``(n,)`` with the file's ``n`` (before any resampling: pass it
+        with the positions to :func:`resample_signal`); binary or continuous (e.g. the finger
+        opening in metres), see :func:`prefenvs.elmap.keypoints.gripper_events`.
+
+    Raises:
+        DemonstrationError: if the channel is not in the file, is not one value per point, has
+            fewer than :data:`MIN_POINTS` values or holds NaN/inf.
+        TypeError: if ``channel`` names a column of a file that has named arrays instead.
+    """
+    suffix = Path(path).suffix.lower() if isinstance(path, (str, os.PathLike)) else ""
+    by_column = suffix in _COLUMN_FILES
+    if not by_column and not isinstance(channel, str):
+        raise TypeError(
+            f"channel must name an array, dataset or struct field of a {suffix or 'this'} "
+            f"file, got {channel!r}"
+        )
+    _, source, collection = _open(path, None if by_column else channel)
+    raw, name = _pick(collection, index, source)
+    if by_column:
+        raw = _select_columns(raw, channel, collection.names, name)
+        name = f"{name}, gripper column {channel!r}"
+    else:
+        name = f"{name}, gripper"
+    try:
+        signal = np.asarray(raw, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise DemonstrationError(f"{name}: must be numeric ({exc})") from exc
+    if signal.ndim == 2 and 1 in signal.shape:
+        signal = signal.ravel()
+    if signal.ndim != 1:
+        raise DemonstrationError(
+            f"{name}: must hold one value per point, shape (n,) or (n, 1), got {signal.shape}"
+        )
+    if signal.size < MIN_POINTS:
+        raise DemonstrationError(f"{name}: has {signal.size} values, needs {MIN_POINTS}")
+    bad = np.flatnonzero(~np.isfinite(signal))
+    if bad.size:
+        raise DemonstrationError(
+            f"{name}: holds NaN or inf at point {int(bad[0])} ({bad.size} in all)"
+        )
+    return signal
+
+
+def load_demonstration_and_gripper(
+    path: str | os.PathLike[str],
+    gripper: int | str,
+    n: int | None = None,
+    index: int = 0,
+    *,
+    key: str | None = None,
+    columns: int | str | Sequence[int | str] | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Load a demonstration's positions and its gripper channel, aligned and resampled alike.
+
+    Args:
+        path: the file, as for :func:`load_demonstration`.
+        gripper: the gripper channel, as ``channel`` of :func:`load_gripper`.
+        n: resample both to this many points (arc length); ``None`` keeps the file's.
+        index: which demonstration of a file that holds several.
+        key: where the positions are in a ``.npz``/``.h5``/``.mat`` file, as for
+            :func:`load_demonstration`.
+        columns: the position columns; ``None`` takes all, except that in a
+            ``.csv``/``.txt``/``.npy`` file the gripper column is left out.
+
+    Returns:
+        Positions, shape (n, d), and the gripper signal, shape (n,) (resampled with
+        :func:`resample_signal` when ``n`` is given).
+
+    Raises:
+        DemonstrationError: as :func:`load_demonstration` and :func:`load_gripper`, and when
+            the channel does not hold one value per waypoint.
+    """
+    signal = load_gripper(path, gripper, index=index)
+    suffix = Path(path).suffix.lower()
+    if columns is None and suffix in _COLUMN_FILES:
+        _, source, collection = _open(path, None)
+        raw, _ = _pick(collection, index, source)
+        width = np.shape(raw)[1]  # 2-D: load_gripper selected a column of it
+        # load_gripper found the channel, so a name is in the header and an index in range
+        drop = (collection.names or []).index(gripper) if isinstance(gripper, str) \
+            else int(gripper) % width
+        columns = [c for c in range(width) if c != drop]
+    demo = load_demonstration(path, index=index, key=key, columns=columns)
+    if signal.shape != (demo.shape[0],):
+        raise DemonstrationError(
+            f"demonstration file '{path}': the gripper channel {gripper!r} has {signal.size} "
+            f"values for {demo.shape[0]} waypoints; it must hold one per waypoint"
+        )
+    if n is None:
+        return demo, signal
+    return resample(demo, n), resample_signal(demo, signal, n)
+
+
+def resample_signal(demo: Any, signal: Any, n: int) -> np.ndarray:
+    """Carry a per-point signal (a gripper channel) through :func:`resample`.
+
+    Each of the ``n`` arc-length positions :func:`resample` places takes the value of the last
+    original waypoint at or before it (zero-order hold), so a binary open/closed signal stays
+    binary and a switch that happens while the arm is at rest (repeated positions) lands on
+    the first resampled point after that place on the path.
+
+    Args:
+        demo: waypoints, shape ``(T, d)``, as given to :func:`resample`.
+        signal: one value per waypoint, shape ``(T,)``.
+        n: number of output points, an integer ``>= 5``.
+
+    Returns:
+        float64 array of shape ``(n,)``, aligned with ``resample(demo, n)``.
+    """
+    n = _check_n(n)
+    pts = validate_demonstration(demo)
+    values = np.asarray(signal, dtype=np.float64)
+    if values.shape != (pts.shape[0],):
+        raise ValueError(
+            f"signal must have one value per waypoint, shape ({pts.shape[0]},), got {values.shape}"
+        )
+    arc = np.concatenate(([0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))))
+    at = np.linspace(0.0, arc[-1], n)
+    source = np.searchsorted(arc, at, side="right") - 1
+    out = values[np.clip(source, 0, values.size - 1)]
+    out[-1] = values[-1]
+    return out

@@ -49,13 +49,70 @@ def plot_reproductions(front: ParetoFront, path: str | Path) -> Path:
     for (name, _), y in zip(picks.items(), reproductions, strict=True):
         _plot_curve(ax, y, lw=1.4, label=f"best {_LABELS[name]}" if name != "knee" else
                     _LABELS[name])
-    keys = front.demo[front.key_points]
-    if keys.shape[1] >= 3:
-        ax.scatter(keys[:, 0], keys[:, 1], keys[:, 2], color="r", s=25, label="key points")
-    elif keys.shape[1] == 2:
-        ax.scatter(keys[:, 0], keys[:, 1], color="r", s=25, label="key points")
+    _mark_key_points(ax, front, front.demo[front.key_points])
     ax.set_title("Demonstration and Pareto-front reproductions")
     ax.legend(loc="best", fontsize=8)
+    return _save(fig, path)
+
+
+def _scatter(ax, points: np.ndarray, **style) -> None:
+    if points.shape[0] == 0:
+        return
+    coords = [points[:, j] for j in range(min(points.shape[1], 3))]
+    if len(coords) == 1:
+        return  # a 1-D demonstration is drawn against the node index; no marker is placed
+    ax.scatter(*coords, **style)
+
+
+def _mark_key_points(ax, front: ParetoFront, positions: np.ndarray, moved: bool = False) -> None:
+    """Mark key points at ``positions`` (k, d).
+
+    Gripper events are triangles and the others dots; moved ones (generalization targets)
+    are hollow.
+    """
+    gripper = np.isin(front.key_points, front.gripper_key_points)
+    label = " (moved)" if moved else ""
+    for mask, colour, marker, name in ((~gripper, "r", "o", "key points"),
+                                       (gripper, "m", "^", "gripper open/close")):
+        style = {"facecolors": "none", "edgecolors": colour, "linewidths": 1.5} if moved \
+            else {"color": colour}
+        _scatter(ax, positions[mask], marker=marker, s=60 if moved else 30,
+                 label=name + label, **style)
+
+
+def plot_generalization(front: ParetoFront, targets: np.ndarray, path: str | Path,
+                        indices: list[int] | None = None) -> Path:
+    """The front's weights reused on moved key points.
+
+    Draws the demonstration, its reproductions (thin, dashed) and the generalized
+    reproductions (solid) of the same front points.
+
+    Args:
+        front: the Pareto front.
+        targets: key-point targets, shape (k, d), e.g. from
+            :func:`prefenvs.elmap.generalize.generalization_targets`.
+        path: output PNG file.
+        indices: front points to draw; default the extremes and the knee.
+
+    Returns:
+        The written path.
+    """
+    picks = front.extremes() if indices is None else {f"#{i}": int(i) for i in indices}
+    idx = list(picks.values())
+    fig = plt.figure(figsize=(7, 6))
+    ax = _axes_for(front.demo, fig)
+    _plot_curve(ax, front.demo, color="k", lw=2.5, label="demonstration")
+    colours = plt.cm.tab10(np.arange(len(idx)) % 10)
+    for name, here, moved, c in zip(picks, front.reproductions(idx),
+                                    front.reproductions(idx, targets), colours, strict=True):
+        label = _LABELS.get(name, name)
+        label = f"best {label}" if name in OBJECTIVE_NAMES else label
+        _plot_curve(ax, here, color=c, lw=0.8, ls="--")
+        _plot_curve(ax, moved, color=c, lw=1.6, label=f"{label}, generalized")
+    _mark_key_points(ax, front, front.demo[front.key_points])
+    _mark_key_points(ax, front, np.asarray(targets, dtype=np.float64), moved=True)
+    ax.set_title("Front weights reused on a new start and end")
+    ax.legend(loc="best", fontsize=7)
     return _save(fig, path)
 
 

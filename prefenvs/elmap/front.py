@@ -114,7 +114,12 @@ class ParetoFront:
     min_separation: float = 0.0
     """Floor of the visible difference between any two points of a thinned front (fraction of
     the demonstration's extent, see :mod:`prefenvs.elmap.separation`); 0 = not thinned."""
+    gripper_key_points: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    """The key points placed at gripper open/close events (a subset of ``key_points``), shape
+    (g,); empty when the demonstration had no gripper channel."""
     _elastic_map: ElasticMap | None = field(default=None, init=False, repr=False, compare=False)
+    _moved_map: tuple[np.ndarray, ElasticMap] | None = field(default=None, init=False,
+                                                            repr=False, compare=False)
 
     def __post_init__(self) -> None:
         self.weights = np.asarray(self.weights, dtype=np.float64)
@@ -128,6 +133,9 @@ class ParetoFront:
             )
         if len(self.weights) == 0:
             raise ValueError("a Pareto front needs at least one point")
+        self.gripper_key_points = np.asarray(self.gripper_key_points, dtype=np.int64).ravel()
+        if not np.isin(self.gripper_key_points, self.key_points).all():
+            raise ValueError("gripper_key_points must be a subset of key_points")
 
     def __len__(self) -> int:
         return self.weights.shape[0]
@@ -164,16 +172,41 @@ class ParetoFront:
             self._elastic_map = ElasticMap(self.demo, self.key_points)
         return self._elastic_map
 
-    def reproduction(self, i: int) -> np.ndarray:
-        """Reproduction of front point ``i``, shape (n, d)."""
+    def elastic_map_at(self, targets: np.ndarray | None) -> ElasticMap:
+        """The demonstration prepared with its key points held at ``targets``.
+
+        Args:
+            targets: shape (k, d), one position per key point (see
+                :func:`prefenvs.elmap.generalize.generalization_targets`); ``None`` holds them
+                at the demonstration (:attr:`elastic_map`).
+        """
+        if targets is None:
+            return self.elastic_map
+        t = np.asarray(targets, dtype=np.float64)
+        cached = self._moved_map
+        if cached is None or cached[0].shape != t.shape or not np.array_equal(cached[0], t):
+            cached = (t.copy(), ElasticMap(self.demo, self.key_points, t))
+            self._moved_map = cached
+        return cached[1]
+
+    def reproduction(self, i: int, targets: np.ndarray | None = None) -> np.ndarray:
+        """Reproduction of front point ``i``, shape (n, d).
+
+        Its key points are held at ``targets`` (shape (k, d); ``None``: at the demonstration).
+        """
         if not -len(self) <= i < len(self):
             raise IndexError(f"front point {i} out of range for a front of {len(self)} points")
-        return self.elastic_map.reproduce(self.weights[i])
+        return self.elastic_map_at(targets).reproduce(self.weights[i])
 
-    def reproductions(self, indices: np.ndarray | list[int] | None = None) -> np.ndarray:
-        """Reproductions of several front points, shape (len(indices), n, d); None = all."""
+    def reproductions(self, indices: np.ndarray | list[int] | None = None,
+                      targets: np.ndarray | None = None) -> np.ndarray:
+        """Reproductions of several front points, shape (len(indices), n, d); None = all.
+
+        ``targets`` (k, d) generalizes them: the same weights with the key points moved (a
+        new start and end); ``None`` reproduces the demonstration's.
+        """
         idx = np.arange(len(self)) if indices is None else np.asarray(indices, dtype=np.int64)
-        return self.elastic_map.reproduce_many(self.weights[idx])
+        return self.elastic_map_at(targets).reproduce_many(self.weights[idx])
 
     def hypervolume(self, ref_point: np.ndarray | None = None) -> float:
         """Hypervolume of the front in preference space (pymoo's ``HV`` indicator).
@@ -212,6 +245,7 @@ class ParetoFront:
             seed=self.seed,
             n_evals=self.n_evals,
             min_separation=self.min_separation,
+            gripper_key_points=self.gripper_key_points,
         )
         return path
 
@@ -237,6 +271,8 @@ class ParetoFront:
                 n_evals=int(data["n_evals"]),
                 min_separation=float(data["min_separation"]) if "min_separation" in data
                 else 0.0,
+                gripper_key_points=data["gripper_key_points"] if "gripper_key_points" in data
+                else np.zeros(0, np.int64),
             )
 
 
@@ -269,6 +305,7 @@ def pareto_front(
     key_points: np.ndarray | list[int] | None = None,
     log10_bounds: tuple[float, float] = (-6.0, 6.0),
     weight_scale: str = "log10",
+    gripper_key_points: np.ndarray | list[int] | None = None,
     verbose: bool = False,
 ) -> ParetoFront:
     """Pareto front of elastic-map reproductions of a demonstration.
@@ -283,6 +320,8 @@ def pareto_front(
         log10_bounds: search box of log10 weights.
         weight_scale: ``"log10"`` (ours, default) or ``"linear"`` (the paper's [0, 1e10]), see
             :class:`ElmapProblem`.
+        gripper_key_points: which of the key points are gripper events (figures mark them),
+            shape (g,); ``None``: none.
         verbose: print pymoo's per-generation table.
 
     Returns:
@@ -318,6 +357,8 @@ def pareto_front(
         algorithm=algorithm,
         seed=seed,
         n_evals=evaluated,
+        gripper_key_points=np.zeros(0, np.int64) if gripper_key_points is None
+        else gripper_key_points,
     )
     front._elastic_map = emap
     return front

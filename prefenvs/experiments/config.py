@@ -67,6 +67,16 @@ class DemoConfig(StrictModel):
     """Gaussian noise (metres) added to a synthetic demonstration; ignored for files."""
     seed: Seed = 0
     """Seed of the synthetic noise."""
+    gripper: int | str | None = None
+    """The file's gripper channel, whose open/close events become key points: a column
+    (index, or header name) of a ``.csv``/``.txt``/``.npy`` file, or the array, dataset or
+    struct field of a ``.npz``/``.h5``/``.mat`` file (``prefenvs.elmap.load_gripper``)."""
+
+    @model_validator(mode="after")
+    def _gripper_needs_a_file(self) -> DemoConfig:
+        if self.gripper is not None and self.source.startswith(SYNTHETIC_PREFIX):
+            raise ValueError(f"gripper names a channel of a file; {self.source} has none")
+        return self
 
     @field_validator("source")
     @classmethod
@@ -107,6 +117,41 @@ class OptimizerConfig(StrictModel):
         return self
 
 
+Point = list[Annotated[float, Field(allow_inf_nan=False)]]
+"""A position with one value per demonstration dimension (metres for the bundled demos)."""
+
+
+class GeneralizeConfig(StrictModel):
+    """A new start and end for the front's weights (``prefenvs.elmap.generalization_targets``).
+
+    Give each end as a position or as a shift of the demonstration's; unset ends stay put.
+    """
+
+    start: Point | None = None
+    end: Point | None = None
+    start_shift: Point | None = None
+    end_shift: Point | None = None
+
+    @model_validator(mode="after")
+    def _one_per_end(self) -> GeneralizeConfig:
+        for end in ("start", "end"):
+            if getattr(self, end) is not None and getattr(self, f"{end}_shift") is not None:
+                raise ValueError(f"give {end} or {end}_shift, not both")
+        if all(v is None for v in (self.start, self.end, self.start_shift, self.end_shift)):
+            raise ValueError("a generalization moves the start or the end: set start, end, "
+                             "start_shift or end_shift")
+        return self
+
+    def endpoints(self, demo: Any) -> tuple[Any, Any]:
+        """(start, end) positions for a demonstration of shape (n, d); None keeps one."""
+        import numpy as np
+
+        x = np.asarray(demo, dtype=np.float64)
+        start = self.start if self.start_shift is None else x[0] + np.asarray(self.start_shift)
+        end = self.end if self.end_shift is None else x[-1] + np.asarray(self.end_shift)
+        return start, end
+
+
 class FrontConfig(StrictModel):
     """A Pareto-front experiment: ``prefenvs demo`` and ``prefenvs front`` run this."""
 
@@ -115,6 +160,9 @@ class FrontConfig(StrictModel):
     key_points: list[int] = []
     """Indices constrained in addition to the default key points (negative: from the end)."""
     optimizer: OptimizerConfig = OptimizerConfig()
+    generalize: list[GeneralizeConfig] = []
+    """New starts and ends on which the front's weights are reused; each writes a figure
+    ``generalization-<i>.png``."""
 
     @model_validator(mode="after")
     def _key_points_in_range(self) -> FrontConfig:

@@ -9,10 +9,11 @@ from pathlib import Path
 
 import numpy as np
 
-from prefenvs.elmap.demos import load_demonstration
-from prefenvs.elmap.figures import write_front_figures
+from prefenvs.elmap.demos import load_demonstration, load_demonstration_and_gripper
+from prefenvs.elmap.figures import plot_generalization, write_front_figures
 from prefenvs.elmap.front import ParetoFront, pareto_front
-from prefenvs.elmap.keypoints import key_points
+from prefenvs.elmap.generalize import generalization_targets
+from prefenvs.elmap.keypoints import gripper_events, key_points
 from prefenvs.elmap.objectives import OBJECTIVE_NAMES
 from prefenvs.elmap.solver import WEIGHT_NAMES
 from prefenvs.elmap.synthetic import synthetic_demo
@@ -27,10 +28,23 @@ def load_demo_source(cfg: DemoConfig) -> np.ndarray:
     Returns:
         Demonstration, shape (n, d).
     """
+    return load_demo_and_gripper(cfg)[0]
+
+
+def load_demo_and_gripper(cfg: DemoConfig) -> tuple[np.ndarray, np.ndarray | None]:
+    """The demonstration a config names and its gripper channel, resampled alike.
+
+    Returns:
+        Demonstration, shape (n, d), and the gripper signal, shape (n,), or None when the
+        config names no ``gripper`` channel.
+    """
     if cfg.source.startswith(SYNTHETIC_PREFIX):
         name = cfg.source[len(SYNTHETIC_PREFIX):]
-        return synthetic_demo(name, n=cfg.n or 200, noise=cfg.noise, seed=cfg.seed)
-    return load_demonstration(cfg.source, n=cfg.n, index=cfg.index, key=cfg.key)
+        return synthetic_demo(name, n=cfg.n or 200, noise=cfg.noise, seed=cfg.seed), None
+    if cfg.gripper is None:
+        return load_demonstration(cfg.source, n=cfg.n, index=cfg.index, key=cfg.key), None
+    return load_demonstration_and_gripper(cfg.source, cfg.gripper, n=cfg.n, index=cfg.index,
+                                          key=cfg.key)
 
 
 @dataclass
@@ -59,8 +73,8 @@ def run_front_experiment(config: FrontConfig, out_dir: str | Path, verbose: int 
         out_dir: run folder (created).
         verbose: 0 silent, 1 print where the results are, 2 also pymoo's generation table.
     """
-    demo = load_demo_source(config.demo)
-    keys = key_points(demo, extra=config.key_points or None)
+    demo, gripper = load_demo_and_gripper(config.demo)
+    keys = key_points(demo, gripper=gripper, extra=config.key_points or None)
     opt = config.optimizer
     start = time.perf_counter()
     front = pareto_front(
@@ -72,6 +86,7 @@ def run_front_experiment(config: FrontConfig, out_dir: str | Path, verbose: int 
         key_points=keys,
         log10_bounds=(opt.log10_low, opt.log10_high),
         weight_scale=opt.weight_scale,
+        gripper_key_points=None if gripper is None else gripper_events(gripper),
         verbose=verbose >= 2,
     )
     seconds = time.perf_counter() - start
@@ -90,6 +105,9 @@ def run_front_experiment(config: FrontConfig, out_dir: str | Path, verbose: int 
     files.append(write_csv(out / "metrics.csv",
                            [{"metric": f"elmap/{k}", "value": v} for k, v in metrics.items()]))
     files.extend(write_front_figures(front, out))
+    for i, moved in enumerate(config.generalize):
+        targets = generalization_targets(demo, front.key_points, *moved.endpoints(demo))
+        files.append(plot_generalization(front, targets, out / f"generalization-{i}.png"))
     files.append(_write_summary(config, front, metrics, files, out / "summary.md"))
     if verbose >= 1:
         print(f"front of {len(front)} points in {seconds:.2f} s; results in {out}")
@@ -113,7 +131,8 @@ def _write_summary(
         "# Elastic-map Pareto front",
         "",
         f"- demonstration: `{config.demo.source}` ({metrics['n_points']} points, "
-        f"{metrics['dims']}-D, {metrics['n_key_points']} key points)",
+        f"{metrics['dims']}-D, {metrics['n_key_points']} key points, "
+        f"{len(front.gripper_key_points)} of them gripper events)",
         f"- optimizer: {front.algorithm.upper()}, population {config.optimizer.pop_size}, "
         f"{front.n_evals} evaluations, seed {front.seed}",
         f"- front: {len(front)} non-dominated reproductions, "

@@ -5,7 +5,9 @@ normalized to the unit cube (lower is better). Each interaction shows three opti
 screen; picking one opens a refined screen with that option and two close ones; picking there
 executes that reproduction, which updates the preference estimate. A session (one episode) is
 ``executions`` executions; the estimate carries over to the next task (the next reset) unless
-``reset(options={"forget": True})``.
+``reset(options={"forget": True})``. A task may move the start and end
+(``reset(options={"start": p, "end": q})``): the front's weights are reused and the shown and
+executed reproductions are generalized to the new key points.
 """
 
 from __future__ import annotations
@@ -20,9 +22,14 @@ import numpy as np
 from gymnasium import spaces
 
 from oracles.queries import Choice, Option
-from prefenvs.elmap.demos import load_demonstration, validate_demonstration
+from prefenvs.elmap.demos import (
+    load_demonstration,
+    load_demonstration_and_gripper,
+    validate_demonstration,
+)
 from prefenvs.elmap.front import ParetoFront, pareto_front
-from prefenvs.elmap.keypoints import KEY_POINT_SETS, named_key_points
+from prefenvs.elmap.generalize import generalization_targets
+from prefenvs.elmap.keypoints import KEY_POINT_SETS, gripper_events, named_key_points
 from prefenvs.elmap.separation import DEFAULT_MIN_POINTS, DEFAULT_MIN_SEPARATION, thin_front
 from prefenvs.elmap.synthetic import synthetic_demo
 from prefenvs.envs.option_selection.presenters import OPTIONS_PER_SCREEN, Presenter, make_presenter
@@ -30,6 +37,8 @@ from prefenvs.envs.option_selection.presenters import OPTIONS_PER_SCREEN, Presen
 BROAD, REFINED = 0, 1
 SCREEN_NAMES = ("broad", "refined")
 BACK = OPTIONS_PER_SCREEN  # action index of "back"
+RESET_OPTIONS = ("demonstration", "gripper", "task", "start", "end", "targets", "forget")
+"""The keys ``OptionSelectionEnv.reset(options=...)`` takes."""
 
 
 class OptionSelectionEnv(gym.Env):
@@ -58,7 +67,8 @@ class OptionSelectionEnv(gym.Env):
     ``query`` (an :class:`oracles.Choice` for teachers), ``front_indices`` (3,), ``weights``
     (3, 5), ``objectives`` (3, 3) raw, ``preference`` (3, 3), ``reproductions`` (3, n, d),
     ``demonstration`` (n, d), ``screen`` name, ``estimate`` (or None), ``executed`` (front
-    index, on executions), ``task``.
+    index, on executions), ``task``, ``key_points`` (k,) and ``targets`` (k, d), where the
+    key points are held (the demonstration's unless the task moved them).
 
     ## Arguments
     demonstration: (n, d) array, a demonstration file path, or ``None`` for the bundled
@@ -76,7 +86,10 @@ class OptionSelectionEnv(gym.Env):
     demonstration's extent, default 0.02; 0 shows the whole front as the paper does) and
     min_points: fewest front points kept by that thinning, see
     :func:`prefenvs.elmap.separation.thin_front`. Every screen then shows options that differ
-    by at least ``front.min_separation``.
+    by at least ``front.min_separation``. gripper: the demonstration's gripper signal, an
+    array (n,), or, when ``demonstration`` is a file, its channel (a column, or an array /
+    dataset / struct field name, see :func:`prefenvs.elmap.load_gripper`); its open/close
+    events become key points, which also move with a new start and end.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 2}
@@ -94,6 +107,7 @@ class OptionSelectionEnv(gym.Env):
         key_points: str | Sequence[int] = "ends",
         min_separation: float = DEFAULT_MIN_SEPARATION,
         min_points: int = DEFAULT_MIN_POINTS,
+        gripper: np.ndarray | int | str | None = None,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
@@ -128,23 +142,42 @@ class OptionSelectionEnv(gym.Env):
         self.reward_space = spaces.Box(-1.0, 0.0, (3,), np.float32)
         self.reward_dim = 3
         self.task = task
-        self.demo = self._as_demo(demonstration)
+        self.demo, self.gripper = self._load(demonstration, gripper)
         self.front: ParetoFront | None = None
+        self.targets: np.ndarray | None = None
         self._done = True
 
     # ----------------------------------------------------------------- set-up
     @staticmethod
-    def _as_demo(demonstration: np.ndarray | str | Path | None) -> np.ndarray:
+    def _load(demonstration: np.ndarray | str | Path | None,
+              gripper: np.ndarray | int | str | None) -> tuple[np.ndarray, np.ndarray | None]:
+        """The demonstration (n, d) and its gripper signal (n,) or None."""
+        if isinstance(gripper, (int, np.integer, str)) and not isinstance(gripper, bool):
+            if not isinstance(demonstration, (str, Path)):
+                raise ValueError("gripper names a channel of a demonstration file; with an "
+                                 "array demonstration pass the gripper signal as an array (n,)")
+            return load_demonstration_and_gripper(demonstration, gripper)
         if demonstration is None:
-            return synthetic_demo("reach", n=200, noise=0.002, seed=0)
-        if isinstance(demonstration, (str, Path)):
-            return load_demonstration(demonstration)
-        return validate_demonstration(demonstration)
+            demo = synthetic_demo("reach", n=200, noise=0.002, seed=0)
+        elif isinstance(demonstration, (str, Path)):
+            demo = load_demonstration(demonstration)
+        else:
+            demo = validate_demonstration(demonstration)
+        if gripper is None:
+            return demo, None
+        signal = np.asarray(gripper, dtype=np.float64)
+        if signal.shape != (demo.shape[0],):
+            raise ValueError(f"gripper must hold one value per demonstration point, shape "
+                             f"({demo.shape[0]},), got {signal.shape}")
+        if not np.all(np.isfinite(signal)):
+            raise ValueError("gripper must be finite (no NaN or inf)")
+        return demo, signal
 
     def _front_for(self, demo: np.ndarray) -> ParetoFront:
+        events = np.zeros(0, np.int64) if self.gripper is None else gripper_events(self.gripper)
         h = hashlib.sha256(np.ascontiguousarray(demo).tobytes())
         h.update(repr((demo.shape, sorted(self.front_kwargs.items()), self.key_points,
-                       self.min_separation, self.min_points)).encode())
+                       self.min_separation, self.min_points, events.tolist())).encode())
         key = h.hexdigest()[:16]
         if key in self._fronts:
             return self._fronts[key]
@@ -152,8 +185,11 @@ class OptionSelectionEnv(gym.Env):
         if path is not None and path.is_file():
             front = ParetoFront.load(path)
         else:
-            kwargs = {"key_points": named_key_points(demo, self.key_points), **self.front_kwargs}
-            front = pareto_front(demo, **kwargs)
+            keys = named_key_points(demo, self.key_points, gripper=self.gripper)
+            if not isinstance(self.key_points, str):
+                keys = np.union1d(keys, events)
+            front = pareto_front(demo, key_points=keys, gripper_key_points=events,
+                                 **self.front_kwargs)
             if self.min_separation > 0:
                 front = thin_front(front, self.min_separation, self.min_points)
             if path is not None:
@@ -171,26 +207,35 @@ class OptionSelectionEnv(gym.Env):
 
         Args:
             seed: seeds the environment (and, when the estimate is forgotten, the estimator).
-            options: ``demonstration`` (array or path; default: keep the current one),
-                ``task`` (a name), ``forget`` (drop the estimate: a new user). ``forget``
+            options: ``demonstration`` (array or path; default: keep the current one) and
+                ``gripper`` (its signal or channel, as in the constructor; default: none for a
+                new demonstration), ``task`` (a name), ``start`` and ``end`` (new positions,
+                shape (d,), that the reproductions generalize to with the front's weights; see
+                :func:`prefenvs.elmap.generalization_targets`) or ``targets`` (one position
+                per key point, shape (k, d)); unset, the key points stay at the
+                demonstration for this task. ``forget`` (drop the estimate: a new user). ``forget``
                 defaults to True when ``seed`` is given, so that a seeded reset is fully
                 reproducible, and to False otherwise, so that the estimate carries over to the
                 next task as in the study.
         """
         super().reset(seed=seed)
         options = dict(options or {})
-        unknown = set(options) - {"demonstration", "task", "forget"}
+        unknown = set(options) - set(RESET_OPTIONS)
         if unknown:
             raise ValueError(
-                f"unknown reset option(s) {sorted(unknown)}; "
-                "allowed: 'demonstration', 'task', 'forget'"
+                f"unknown reset option(s) {sorted(unknown)}; allowed: "
+                + ", ".join(repr(o) for o in RESET_OPTIONS)
             )
         if options.get("demonstration") is not None:
-            self.demo = self._as_demo(options["demonstration"])
+            self.demo, self.gripper = self._load(options["demonstration"],
+                                                 options.get("gripper"))
+        elif options.get("gripper") is not None:
+            raise ValueError("the gripper option comes with a new demonstration")
         self.task = str(options.get("task", self.task))
         if options.get("forget", seed is not None):
             self.presenter.forget(np.random.default_rng(self.np_random.integers(2**63)))
         self.front = self._front_for(self.demo)
+        self.targets = self._task_targets(options)
         self._preference = self.front.preference
         self.presenter.new_task(self._preference)
         self.executions = 0
@@ -238,10 +283,27 @@ class OptionSelectionEnv(gym.Env):
             return None
         from prefenvs.envs.option_selection.render import render_options
 
-        return render_options(self.demo, self.front.reproductions(self.shown),
+        return render_options(self.demo, self.front.reproductions(self.shown, self.targets),
                               self._preference[self.shown], SCREEN_NAMES[self.screen])
 
     # ------------------------------------------------------------- helpers
+    def _task_targets(self, options: dict[str, Any]) -> np.ndarray | None:
+        assert self.front is not None
+        keys = self.front.key_points
+        if options.get("targets") is not None:
+            if options.get("start") is not None or options.get("end") is not None:
+                raise ValueError("give targets or start/end, not both")
+            targets = np.asarray(options["targets"], dtype=np.float64)
+            if targets.shape != (keys.size, self.demo.shape[1]):
+                raise ValueError(f"targets must hold one position per key point, shape "
+                                 f"({keys.size}, {self.demo.shape[1]}), got {targets.shape}")
+            if not np.all(np.isfinite(targets)):
+                raise ValueError("targets must be finite (no NaN or inf)")
+            return targets
+        if options.get("start") is None and options.get("end") is None:
+            return None
+        return generalization_targets(self.demo, keys, options.get("start"), options.get("end"))
+
     def _show(self, screen: int, indices: np.ndarray) -> None:
         indices = np.asarray(indices, dtype=np.int64)
         if len(np.unique(indices)) != OPTIONS_PER_SCREEN:
@@ -262,7 +324,7 @@ class OptionSelectionEnv(gym.Env):
     def _info(self) -> dict[str, Any]:
         front = self.front
         assert front is not None  # reset() ran
-        reproductions = front.reproductions(self.shown)
+        reproductions = front.reproductions(self.shown, self.targets)
         pref = self._preference[self.shown]
         query = Choice(
             options=tuple(
@@ -290,6 +352,9 @@ class OptionSelectionEnv(gym.Env):
             "has_estimate": estimate is not None,
             "action_mask": np.array([1, 1, 1, int(self.screen == REFINED)], dtype=np.int8),
             "task": self.task,
+            "key_points": front.key_points.copy(),
+            "targets": front.demo[front.key_points] if self.targets is None
+            else self.targets.copy(),
         }
 
 

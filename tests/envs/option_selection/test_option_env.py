@@ -163,3 +163,64 @@ def test_every_screen_shows_options_that_differ(small_demo, small_front, present
         OptionSelectionEnv(small_demo, min_separation=-1)
     with pytest.raises(ValueError, match="key_points must be one of"):
         OptionSelectionEnv(small_demo, key_points="corners")
+
+
+def test_a_task_with_a_new_start_and_end_reuses_the_front_weights(small_demo, small_front):
+    from prefenvs.elmap import generalization_targets
+    from prefenvs.elmap.reference import reproduce_dense_kkt
+
+    env = make(small_demo, small_front).unwrapped
+    _, here = env.reset(seed=0)
+    start, end = small_demo[0] + [0.1, -0.05, 0.0], small_demo[-1] + [0.0, 0.1, 0.05]
+    _, moved = env.reset(seed=0, options={"start": start, "end": end, "task": "moved"})
+    np.testing.assert_array_equal(moved["front_indices"], here["front_indices"])
+    np.testing.assert_array_equal(moved["preference"], here["preference"])
+    targets = generalization_targets(small_demo, env.front.key_points, start, end)
+    np.testing.assert_allclose(moved["targets"], targets)
+    for i, y in zip(moved["front_indices"], moved["reproductions"], strict=True):
+        dense = reproduce_dense_kkt(small_demo, env.front.weights[i], env.front.key_points,
+                                    targets)
+        assert np.abs(y - dense).max() < 1e-8 * np.abs(dense).max()
+    np.testing.assert_allclose(moved["reproductions"][:, 0], np.tile(start, (3, 1)))
+    np.testing.assert_allclose(moved["query"].options[0].trajectory[-1], end)
+    # an execution on the moved task runs, and the next task without start/end is the demo's
+    env.step(0)
+    _, _, _, _, info = env.step(0)
+    assert "executed" in info
+    _, back = env.reset(options={"task": "home"})
+    np.testing.assert_allclose(back["targets"], small_demo[env.front.key_points])
+
+
+def test_bad_generalization_options_are_refused(small_demo, small_front):
+    env = make(small_demo, small_front).unwrapped
+    with pytest.raises(ValueError, match=re.escape("start must be a point of shape (3,)")):
+        env.reset(seed=0, options={"start": [0.0, 1.0]})
+    with pytest.raises(ValueError, match="targets must hold one position per key point"):
+        env.reset(seed=0, options={"targets": np.zeros((7, 3))})
+    with pytest.raises(ValueError, match="targets or start/end, not both"):
+        env.reset(seed=0, options={"targets": np.zeros((2, 3)), "end": [0.0, 0.0, 0.0]})
+    with pytest.raises(ValueError, match="unknown reset option"):
+        env.reset(seed=0, options={"goal": [0.0, 0.0, 0.0]})
+
+
+def test_gripper_events_become_key_points_that_move_with_the_task(tmp_path, small_demo,
+                                                                  small_front):
+    gripper = np.zeros(len(small_demo))
+    gripper[25:40] = 1.0
+    np.savetxt(tmp_path / "pick.csv", np.column_stack([small_demo, gripper]), delimiter=",",
+               header="x,y,z,gripper", comments="")
+    env = gym.make("prefenvs/OptionSelection-v0", demonstration=str(tmp_path / "pick.csv"),
+                   presenter="paper", front_kwargs=small_front, gripper="gripper").unwrapped
+    _, info = env.reset(seed=0)
+    np.testing.assert_array_equal(env.demo, small_demo)  # the gripper column is no position
+    np.testing.assert_array_equal(env.front.gripper_key_points, [25, 40])
+    np.testing.assert_array_equal(info["key_points"], [0, 25, 40, len(small_demo) - 1])
+    for y in info["reproductions"]:
+        np.testing.assert_allclose(y[[25, 40]], env.demo[[25, 40]], atol=1e-12)
+    array_env = make(small_demo, small_front, gripper=gripper).unwrapped
+    array_env.reset(seed=0)
+    np.testing.assert_array_equal(array_env.front.key_points, env.front.key_points)
+    with pytest.raises(ValueError, match="one value per demonstration point"):
+        make(small_demo, small_front, gripper=gripper[:-1])
+    with pytest.raises(ValueError, match="with an array demonstration"):
+        make(small_demo, small_front, gripper="gripper")
