@@ -25,6 +25,7 @@ from oracles.queries import (
     MU_VALUES,
     QUERY_TYPES,
     SCREENS,
+    SEGMENT_KEY,
     Answer,
     Choice,
     ChoiceAnswer,
@@ -40,6 +41,7 @@ from oracles.queries import (
     answer_from_payload,
     check_answer,
     query_from_payload,
+    shows_segments,
 )
 from oracles.simulated.cup_and_ball import (
     HumanComparer,
@@ -58,6 +60,7 @@ __all__ = [
     "QUERY_TYPES",
     "SCHEMA_VERSION",
     "SCREENS",
+    "SEGMENT_KEY",
     "Answer",
     "Choice",
     "ChoiceAnswer",
@@ -91,5 +94,6 @@ __all__ = [
     "ask",
     "check_answer",
     "query_from_payload",
+    "shows_segments",
     "teacher_method",
 ]

@@ -53,7 +53,9 @@ __all__ = [
     "ANSWER_TYPES",
     "SCREENS",
     "MU_VALUES",
+    "SEGMENT_KEY",
     "check_answer",
+    "shows_segments",
     "query_from_payload",
     "answer_from_payload",
 ]
@@ -63,6 +65,11 @@ SCREENS: tuple[str, ...] = ("broad", "refined")
 
 MU_VALUES: tuple[float, ...] = (0.0, 0.5, 1.0)
 """Allowed comparison labels: 0.0 first segment preferred, 1.0 second, 0.5 equally good."""
+
+SEGMENT_KEY = "segment"
+"""``Option.meta`` key that marks an option as a segment of behaviour (its index in the
+learner's batch): such a choice or ranking is shown as one clip per option, not as
+reproductions against a demonstration (:func:`shows_segments`)."""
 
 
 # --------------------------------------------------------------------------- validation helpers
@@ -883,6 +890,16 @@ ANSWER_TYPES: dict[str, type] = {
     "ranking": RankingAnswer,
 }
 """Answer class by kind (the kind of the query it answers)."""
+
+
+def shows_segments(query: Query) -> bool:
+    """Whether ``query`` is a choice or ranking of segments.
+
+    True when every option has ``meta[SEGMENT_KEY]``: people watch such options as clips
+    rather than read their objectives.
+    """
+    return isinstance(query, (Choice, Ranking)) and all(
+        SEGMENT_KEY in opt.meta for opt in query.options)
 
 
 def _lookup(registry: dict[str, type], payload: Any, what: str) -> type:

@@ -18,7 +18,9 @@ ranking      :class:`~oracles.queries.Ranking` of k      the order, best first (
 ===========  ======================================  ======================================
 
 The options of a choice or ranking carry no objective vector; their ``objectives`` are a
-placeholder ``[0.0]`` (the type requires one) and ``meta["segment"]`` is the segment's index.
+placeholder ``[0.0]`` (the type requires one) and ``meta["segment"]``
+(:data:`oracles.queries.SEGMENT_KEY`) is the segment's index, so the labelling page and the
+terminal show them as clips (:func:`oracles.queries.shows_segments`).
 For a simulated teacher (``uses_true_reward``) each
 query's context holds one reward list per segment shown (:data:`oracles.context.TRUE_REWARDS_KEY`)
 and B-Pref's margin.
@@ -50,6 +52,7 @@ from agents.common.reward_models import (
 from oracles.context import MARGIN_KEY, TRUE_REWARDS_KEY
 from oracles.protocols import ask
 from oracles.queries import (
+    SEGMENT_KEY,
     Choice,
     ChoiceAnswer,
     Option,
@@ -230,7 +233,7 @@ def answer_probs(model: RewardEnsemble, kind: str, segments: np.ndarray,
 
 
 def _options(segments: np.ndarray) -> tuple[Option, ...]:
-    return tuple(Option(trajectory=seg, objectives=np.zeros(1), meta={"segment": j})
+    return tuple(Option(trajectory=seg, objectives=np.zeros(1), meta={SEGMENT_KEY: j})
                  for j, seg in enumerate(segments))
 
 

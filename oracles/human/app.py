@@ -71,6 +71,7 @@ from oracles.queries import (
     Rating,
     answer_from_payload,
     check_answer,
+    shows_segments,
 )
 from oracles.serialization import short_repr, strict_loads
 
@@ -413,18 +414,14 @@ def create_app(
             return page("comparison.html", features=query.features, max_text=max_text, **common)
         if isinstance(query, Rating):
             return page("rating.html", lo=query.scale[0], hi=query.scale[1], **common)
+        # a choice or ranking of segments is watched as clips; of reproductions, plotted
+        views = {"clips": shows_segments(query), "options": _option_rows(query),
+                 "plot_data": _choice_plot_data(query)}
         if isinstance(query, Ranking):
-            return page("ranking.html", complete=query.complete, ties=query.ties,
-                        options=_option_rows(query), plot_data=_choice_plot_data(query),
+            return page("ranking.html", complete=query.complete, ties=query.ties, **views,
                         **common)
-        return page(
-            "choice.html",
-            screen=query.screen,
-            allow_back=query.allow_back,
-            options=_option_rows(query),
-            plot_data=_choice_plot_data(query),
-            **common,
-        )
+        return page("choice.html", screen=query.screen, allow_back=query.allow_back, **views,
+                    **common)
 
     @app.get(f"/media/<query_id>/<name>{VIDEO_EXT}")
     def media(query_id: str, name: str) -> Response:

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from oracles.queries import Choice, Comparison, Query, Ranking, Rating
+from oracles.queries import Choice, Comparison, Query, Ranking, Rating, shows_segments
 
 __all__ = [
     "Renderer",
@@ -42,7 +42,11 @@ Renderer = Callable[[Query], Mapping[str, np.ndarray]]
 
 
 def clip_names(query: Query) -> tuple[str, ...]:
-    """Names of the clips a query is shown with: ``seg0, seg1``, ``rollout``, or none (Choice).
+    """Names of the clips a query is shown with.
+
+    ``seg0, seg1`` (comparison), ``rollout`` (rating), ``option0 .. option<k-1>`` (a choice or
+    ranking of segments, :func:`oracles.queries.shows_segments`), or none (a choice or ranking
+    of reproductions, which the page plots itself).
 
     Raises:
         TypeError: if ``query`` is not a query.
@@ -52,13 +56,20 @@ def clip_names(query: Query) -> tuple[str, ...]:
     if isinstance(query, Rating):
         return ("rollout",)
     if isinstance(query, (Choice, Ranking)):
-        return ()
+        return tuple(f"option{i}" for i in range(len(query.options))) \
+            if shows_segments(query) else ()
     raise TypeError(
         f"query must be a Choice, Rating, Comparison or Ranking, got {type(query).__name__}")
 
 
 def clips_of(query: Query) -> dict[str, np.ndarray]:
-    """The arrays behind each clip: ``{"seg0": (T, d), "seg1": (T, d)}`` or ``{"rollout": ...}``."""
+    """The arrays behind each clip, (T, d) each.
+
+    ``seg0``/``seg1``, ``rollout``, or ``option<i>``: the i-th option's trajectory.
+    """
+    if isinstance(query, (Choice, Ranking)):
+        return {name: opt.trajectory
+                for name, opt in zip(clip_names(query), query.options, strict=False)}
     return {name: getattr(query, name) for name in clip_names(query)}
 
 
@@ -206,7 +217,8 @@ def ensure_media(
         fps: frames per second of the clips.
 
     Returns:
-        Path of each clip by name (none for a Choice, which the page plots itself).
+        Path of each clip by name (none for a choice or ranking of reproductions, which the
+        page plots itself).
     """
     folder = media_dir(store_path, query.query_id)
     names = clip_names(query)

@@ -24,6 +24,7 @@ from oracles.queries import (
     Rating,
     RatingAnswer,
     check_answer,
+    shows_segments,
 )
 
 __all__ = ["TerminalTeacher", "open_in_browser", "plot_choice"]
@@ -144,7 +145,7 @@ class TerminalTeacher:
         return self.media_root / "terminal"
 
     def _open(self, query: Choice | Rating | Comparison | Ranking) -> None:
-        if isinstance(query, (Choice, Ranking)):
+        if isinstance(query, (Choice, Ranking)) and not shows_segments(query):
             png = Path(f"{self._media_base()}.media") / f"{query.query_id}.png"
             paths = [plot_choice(query, png)]
         else:
@@ -196,18 +197,26 @@ class TerminalTeacher:
                 f"  {key!r} is not a number of stars: type a whole number from {lo} to {hi}\n"
             )
 
+    def _list_options(self, query: Choice | Ranking) -> str:
+        """Write one line per option; return what ``o`` opens."""
+        for i, opt in enumerate(query.options):
+            if shows_segments(query):
+                T, d = opt.trajectory.shape
+                self._write(f"  [{i + 1}] segment of {T} steps x {d} (clip option{i})\n")
+            else:
+                values = ", ".join(f"{v:.4g}" for v in opt.objectives)
+                self._write(f"  [{i + 1}] {values}\n")
+        return "open/replay the clips" if shows_segments(query) else "open a plot of the options"
+
     def choose(self, query: Choice) -> ChoiceAnswer:
         """Ask for an option (1..k), or b to go back when allowed."""
         k = len(query.options)
-        self._write(
-            f"\nChoice {query.query_id} ({query.screen} screen), "
-            "objectives (lower is better):\n"
-        )
-        for i, opt in enumerate(query.options):
-            values = ", ".join(f"{v:.4g}" for v in opt.objectives)
-            self._write(f"  [{i + 1}] {values}\n")
+        what = "the segment you like best" if shows_segments(query) else \
+            "objectives (lower is better)"
+        self._write(f"\nChoice {query.query_id} ({query.screen} screen), {what}:\n")
+        opens = self._list_options(query)
         back = "  [b] back" if query.allow_back else ""
-        self._write(f"  [1-{k}] choose{back}  [o] open a plot of the options\n")
+        self._write(f"  [1-{k}] choose{back}  [o] {opens}\n")
         while True:
             key = self._read("choice> ").lower()
             if key == "o":
@@ -227,15 +236,13 @@ class TerminalTeacher:
         tied below); ties only where ``query.ties``.
         """
         k = len(query.options)
-        self._write(f"\nRanking {query.query_id}: order {k} options, best first; "
-                    "objectives (lower is better):\n")
-        for i, opt in enumerate(query.options):
-            values = ", ".join(f"{v:.4g}" for v in opt.objectives)
-            self._write(f"  [{i + 1}] {values}\n")
+        what = "segments" if shows_segments(query) else "options; objectives (lower is better)"
+        self._write(f"\nRanking {query.query_id}: order {k} {what}, best first:\n")
+        opens = self._list_options(query)
         rules = ("every option" if query.complete else "at least the best option") + (
             ", '=' between tied options" if query.ties else ", no ties")
         self._write(f"  type the option numbers best first ({rules}), e.g. "
-                    f"{' '.join(str(i) for i in range(k, 0, -1))}  [o] open a plot\n")
+                    f"{' '.join(str(i) for i in range(k, 0, -1))}  [o] {opens}\n")
         while True:
             key = self._read("ranking> ").strip().lower()
             if key == "o":

@@ -152,6 +152,13 @@ class FeedbackKindsConfig(StrictModel):
     feedback_k: int = Field(4, ge=2, le=6)
     rating_classes: int = Field(5, ge=2)
     teacher: ScriptedTeacherConfig = ScriptedTeacherConfig()
+    answered_by: Literal["scripted", "web", "terminal"] = "scripted"
+    """Who answers: ``scripted``, the teacher above (and MOSAIC's multi-objective teacher for
+    text); ``web``, people at the labelling page, which the run serves on its label store
+    (the printed URL); ``terminal``, a person at this terminal (``labeller``). People answer
+    every kind's segment queries as clips; their runs go one at a time (``workers`` 1)."""
+    labeller: str = "terminal"
+    """The terminal person's labeller id (recorded as ``human:<labeller>``)."""
     pebble: PebbleSettings = PebbleSettings()
     """PEBBLE's settings; ``max_feedback`` and ``reward_batch`` come from each budget."""
     sac: SacSettings = SacSettings()
@@ -163,6 +170,13 @@ class FeedbackKindsConfig(StrictModel):
 
     @model_validator(mode="after")
     def _check(self) -> FeedbackKindsConfig:
+        if self.answered_by == "terminal":
+            from oracles.human.ids import check_labeller  # the page's rule for labeller ids
+
+            check_labeller(self.labeller)
+        if self.answered_by != "scripted" and self.workers not in (None, 1):
+            raise ValueError(f"people answer one run at a time: answered_by "
+                             f"{self.answered_by!r} needs workers 1, got {self.workers}")
         for task in self.tasks:
             if task.weights is None:
                 check_env_id(task.env_id, task.env_imports)
@@ -258,7 +272,8 @@ def _train_one(data: dict[str, Any], task_index: int, kind: str, budget: int, se
             eps_skip=t.eps_skip, eps_equal=t.eps_equal, rng=seed,
             rating_range=None if task.rating_range is None else tuple(task.rating_range))
     store = Path(out_dir) / "labels.sqlite"
-    recorder = RecordingTeacher(teacher, store, session=session)
+    recorder = _people(config, store, session) or RecordingTeacher(teacher, store,
+                                                                   session=session)
     settings = {**config.pebble.model_dump(), "max_feedback": budget,
                 "reward_batch": budget // config.rounds}
     common = dict(**settings, **sac, policy_kwargs={"net_arch": net_arch}, seed=seed,
@@ -282,11 +297,36 @@ def _train_one(data: dict[str, Any], task_index: int, kind: str, budget: int, se
             checkpoint_callback(checkpoint, config.checkpoint_rounds, lambda: {})])
     ret = _evaluate(lambda o: model.predict(o, deterministic=True)[0], eval_env,
                     config.eval_episodes, 20_000 + seed)
-    recorder.close()
+    if config.answered_by != "web":  # the page stays up for the next run
+        recorder.close()
     result = {**base, "queries": int(model.feedback), "labels": int(model.labeled_feedback),
               "eval_return": ret, "seconds": time.perf_counter() - start}
     checkpoint.finish(result)
     return result
+
+
+_PAGES: dict[str, Any] = {}
+"""The labelling page of each run folder's store (people's runs go in this process, one at a
+time): one page, so its URL and token stay the same from run to run."""
+
+
+def _people(config: FeedbackKindsConfig, store: Path, session: str) -> Any:
+    """The teacher of ``answered_by`` people (their answers land in ``store``), or None."""
+    if config.answered_by == "web":
+        from oracles.human.web import WebTeacher
+
+        if str(store) not in _PAGES:
+            _PAGES[str(store)] = WebTeacher(store, serve=True, port=0, timeout=None)
+        page = _PAGES[str(store)]
+        page.session = session
+        return page
+    if config.answered_by == "terminal":
+        from oracles import RecordingTeacher
+        from oracles.human.terminal import TerminalTeacher
+
+        return RecordingTeacher(TerminalTeacher(labeller=config.labeller), store,
+                                session=session)
+    return None
 
 
 # ---------------------------------------------------------------------------- the experiment
@@ -351,9 +391,13 @@ def run_feedback_kinds(config: FeedbackKindsConfig, out_dir: str | Path, verbose
     out = start_run_folder(out_dir, config)
     data = config.model_dump(mode="json")
     runs = _runs(config)
+    workers = 1 if config.answered_by != "scripted" else config.workers
     results = map_runs(_train_one, [(data, ti, k, b, s, str(out), verbose)
                                     for ti, k, b, s in runs],
-                       config.workers, progress="runs" if verbose >= 1 else None)
+                       workers, progress="runs" if verbose >= 1 else None)
+    page = _PAGES.pop(str(out / "labels.sqlite"), None)
+    if page is not None:
+        page.close()
     refs = {}
     for task in config.tasks:  # the task's mean over seeds: one scale for every run
         sac = [r for r in results if r["kind"] == "sac" and r["task"] == task.env_id]

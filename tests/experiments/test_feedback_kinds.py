@@ -64,3 +64,34 @@ def test_measured_seconds_per_kind(tmp_path):
         store.record_answer(Rating(np.ones((3, 2)) * 9, scale=(1, 5)), RatingAnswer(1),
                             "scripted-oracle", created=200.0)
     assert measured_seconds(tmp_path / "labels.sqlite") == {"rating": 12.5}
+
+
+def test_a_person_at_the_terminal_answers_every_segment_kind(tmp_path, monkeypatch, capsys):
+    import io
+    import sys
+
+    from oracles import ChoiceAnswer, RankingAnswer
+
+    config = FeedbackKindsConfig.model_validate({
+        "tasks": [{"env_id": "Pendulum-v1", "rating_range": [-16.2736044, 0.0]}],
+        "kinds": ["rating", "choice", "ranking"], "budgets": [4], "rounds": 2, "seeds": [0],
+        "total_timesteps": 300, "feedback_k": 3, "eval_episodes": 1,
+        "answered_by": "terminal", "labeller": "erin",
+        "pebble": {"num_interact": 80, "segment_len": 10, "large_batch": 2, "unsup_steps": 100,
+                   "reward_hidden": [8], "reward_max_epochs": 5},
+        "sac": {"learning_starts": 100, "batch_size": 16, "buffer_size": 1000, "net_arch": [8],
+                "device": "cpu"},
+    })
+    keys = ["2"] * 4 + ["3"] * 4 + ["3 1 2"] * 4
+    monkeypatch.setattr(sys, "stdin", io.StringIO("".join(k + "\n" for k in keys)))
+    out = run_feedback_kinds(config, tmp_path / "run", verbose=0)
+    printed = capsys.readouterr().out
+    assert printed.count("[1] segment of 10 steps") == 4 + 4  # choice and ranking list clips
+    with LabelStore(out / "labels.sqlite", create=False) as store:
+        answers = store.answers()
+        assert {a.teacher for a in answers} == {"human:erin"}
+    assert [a.answer for a in answers] == [RatingAnswer(2)] * 4 + [ChoiceAnswer(2)] * 4 + [
+        RankingAnswer(tiers=[[2], [0], [1]])] * 4
+    assert set(measured_seconds(out / "labels.sqlite")) == {"rating", "choice", "ranking"}
+    with pytest.raises(ValueError, match="people answer one run at a time"):
+        FeedbackKindsConfig.model_validate({**config.model_dump(), "workers": 2})

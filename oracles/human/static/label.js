@@ -92,6 +92,7 @@ document.addEventListener("DOMContentLoaded", () => {
   const box = labellerBox();
   box.value = localStorage.getItem("prefenvs-labeller") || box.value;
   const fromUrl = new URLSearchParams(window.location.search).get("labeller");
-  if (fromUrl) box.value = fromUrl;
+  // a ?labeller= link names the person for the whole session, not only its first page
+  if (fromUrl) { box.value = fromUrl; localStorage.setItem("prefenvs-labeller", fromUrl.trim()); }
   box.addEventListener("input", () => localStorage.setItem("prefenvs-labeller", labeller()));
 });

@@ -41,3 +41,10 @@ function previewOption(DATA, i) {
   Plotly.react("preview-plot", optionTraces(DATA, i),
                plotLayout(`option ${i + 1} against the demonstration`), {displayModeBar: false});
 }
+
+// A choice or ranking of segments: mark option i's card (#option<i>) and replay its clip.
+function previewClip(i) {
+  document.querySelectorAll(".card").forEach((c) => c.classList.remove("previewed"));
+  document.getElementById(`option${i}`).classList.add("previewed");
+  replay(`video${i}`);
+}

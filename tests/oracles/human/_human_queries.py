@@ -47,3 +47,26 @@ def comparison() -> Comparison:
 def session() -> list:
     """The learner's queries, in the order it asks them."""
     return [choice("broad"), choice("refined", allow_back=True), rating(), comparison()]
+
+
+def segments(k: int, steps: int = 20, seed: int = 4) -> list[np.ndarray]:
+    """k segments of behaviour, (steps, 3) each (e.g. Pendulum observations)."""
+    rng = np.random.default_rng(seed)
+    return [rng.normal(size=(steps, 3)).cumsum(axis=0) for _ in range(k)]
+
+
+def segment_options(k: int) -> tuple[Option, ...]:
+    """Options as a reward learner asks them: segments marked by ``meta[SEGMENT_KEY]``."""
+    from oracles import SEGMENT_KEY
+
+    return tuple(Option(seg, np.zeros(1), meta={SEGMENT_KEY: j})
+                 for j, seg in enumerate(segments(k)))
+
+
+def segment_queries() -> list:
+    """A rating of one segment, a best-of-3 choice and a ranking of 4 segments."""
+    from oracles import Ranking
+
+    return [Rating(segments(1, seed=5)[0], scale=(1, 4), context={"kind": "rating"}),
+            Choice(segment_options(3), context={"kind": "choice"}),
+            Ranking(segment_options(4), complete=True, ties=False, context={"kind": "ranking"})]

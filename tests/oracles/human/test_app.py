@@ -147,3 +147,27 @@ def test_label_command_reports_a_taken_port(tmp_path, capsys):
         port = busy.getsockname()[1]
         assert main(["label", "--store", str(tmp_path / "l.sqlite"), "--port", str(port)]) == 2
     assert f"cannot serve on 127.0.0.1:{port}" in capsys.readouterr().err
+
+
+def test_segment_choices_and_rankings_are_watched_as_clips(tmp_path):
+    from _human_queries import segment_queries
+
+    app = create_app(tmp_path / "labels.sqlite", token=TOKEN)
+    store = app.config["LABEL_STORE"]
+    rate, pick, order = segment_queries()
+    reproductions = choice()
+    for q in (rate, pick, order, reproductions):
+        store.add_query(q)
+    client = _client(app)
+    for q, k in ((pick, 3), (order, 4)):
+        page = client.get(f"/query/{q.query_id}").get_data(as_text=True)
+        assert page.count("<video id=\"video") == k and "plot0" not in page
+        assert "segment" in page and "line is the demonstration" not in page
+        clip = client.get(f"/media/{q.query_id}/option{k - 1}.webm")
+        assert clip.status_code == 200 and clip.mimetype == "video/webm"
+        assert len(clip.get_data()) > 1000
+        assert client.get(f"/media/{q.query_id}/option{k}.webm").status_code == 404
+    page = client.get(f"/query/{reproductions.query_id}").get_data(as_text=True)
+    assert "<video" not in page and 'id="plot0"' in page
+    assert client.get(f"/media/{reproductions.query_id}/option0.webm").status_code == 404
+    store.close()

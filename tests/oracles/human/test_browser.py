@@ -278,3 +278,51 @@ def test_ranking_screen_orders_by_keys_with_the_choice_views(browser, tmp_path):
         server.shutdown()
     assert stored.answer == RankingAnswer(tiers=[[2, 0], [1]])
     assert stored.teacher == "human:bob"
+
+
+def test_segment_rating_choice_and_ranking_are_watched_and_answered(browser, tmp_path):
+    from _human_queries import segment_queries
+
+    from oracles import Choice, RankingAnswer, Rating
+    from oracles.human.app import serve
+
+    queries = segment_queries()
+    server = serve(tmp_path / "labels.sqlite", port=0)
+    try:
+        for q in queries:
+            server.store.add_query(q)
+        browser.get(server.url + "&labeller=dana")
+        previous = None
+        for q in queries:
+            kind = q.kind
+            previous = qid = _wait_page(browser, kind, previous)
+            assert qid == q.query_id
+            body = browser.find_element(By.TAG_NAME, "body")
+            if isinstance(q, Rating):  # one clip, 1-4 stars
+                _wait_video(browser, "video")
+                body.send_keys("2", Keys.ENTER)
+            elif isinstance(q, Choice):  # one clip per segment; previewing one replays it
+                for i in range(3):
+                    _wait_video(browser, f"video{i}")
+                assert not browser.find_elements(By.ID, "preview-plot")
+                browser.find_element(By.ID, "preview2").click()
+                assert "previewed" in browser.find_element(By.ID, "option2").get_attribute(
+                    "class")
+                _screenshot(browser, tmp_path, "segment-choice")
+                body.send_keys(Keys.ENTER)
+            else:  # rank 4 segments by keys
+                for i in range(4):
+                    _wait_video(browser, f"video{i}")
+                body.send_keys("4", "1", "3")
+                assert not browser.find_element(By.ID, "submit").is_enabled()  # complete only
+                body.send_keys("2")
+                _screenshot(browser, tmp_path, "segment-ranking")
+                body.send_keys(Keys.ENTER)
+            WebDriverWait(browser, 30, poll_frequency=0.1).until(
+                lambda d, qid=qid: server.store.answers(query_id=qid, limit=1))
+        answers = [server.store.answers(query_id=q.query_id)[0] for q in queries]
+    finally:
+        server.shutdown()
+    assert [a.answer for a in answers] == [RatingAnswer(2), ChoiceAnswer(2),
+                                           RankingAnswer(tiers=[[3], [0], [2], [1]])]
+    assert {a.teacher for a in answers} == {"human:dana"}

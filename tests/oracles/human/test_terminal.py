@@ -67,3 +67,26 @@ def test_terminal_teacher_through_a_pty(tmp_path):
     with LabelStore(store, create=False) as db:  # RecordingTeacher committed each answer
         assert [a.answer for a in db.answers()] == expected
         assert db.teachers() == ["human:terminal"]
+
+
+def test_terminal_asks_segment_ratings_choices_and_rankings(tmp_path):
+    from _human_queries import segment_queries
+
+    from oracles import RankingAnswer
+    from oracles.human import TerminalTeacher
+
+    rate, pick, order = segment_queries()
+    opened = []
+    out = io.StringIO()
+    teacher = TerminalTeacher(input=io.StringIO("o\n3\no\n4\n2\n2 4 1\n2 4 1 3\n"),
+                              output=out, media_root=tmp_path, open_media=opened.append)
+    assert teacher.rate(rate) == RatingAnswer(3)
+    assert teacher.choose(pick) == ChoiceAnswer(1)
+    assert teacher.rank(order) == RankingAnswer(tiers=[[1], [3], [0], [2]])
+    text = out.getvalue()
+    assert "[1] segment of 20 steps x 3 (clip option0)" in text
+    assert "the segment you like best" in text and "order 4 segments" in text
+    assert "every option" in text  # the incomplete '2 4 1' was explained and asked again
+    assert [p.name for p in opened] == ["rollout.webm", "option0.webm", "option1.webm",
+                                        "option2.webm"]
+    assert all(p.stat().st_size > 1000 for p in opened)
