@@ -22,7 +22,8 @@ from typing import Any
 from oracles.labels.store import LabelStore
 from oracles.queries import Comparison, ComparisonAnswer
 
-__all__ = ["LearningCheckpoint", "answered_since"]
+__all__ = ["LearningCheckpoint", "answered_since", "checkpoint_callback", "start_or_resume",
+           "step_checkpoint_callback"]
 
 
 class LearningCheckpoint:
@@ -70,11 +71,12 @@ class LearningCheckpoint:
                 shutil.rmtree(old, ignore_errors=True)
         return target
 
-    def load(self, cls: Any, env: Any, teacher: Any, **load_kwargs: Any
+    def load(self, cls: Any, env: Any, teacher: Any = None, **load_kwargs: Any
              ) -> tuple[Any, dict[str, Any]]:
         """The model of the newest checkpoint (with its replay buffer) and the runner state.
 
-        ``load_kwargs`` go to ``cls.load`` (e.g. ``device``).
+        ``teacher`` is attached to a learner that asks one (PEBBLE, MOSAIC); None for plain
+        SAC. ``load_kwargs`` go to ``cls.load`` (e.g. ``device``).
 
         Raises:
             FileNotFoundError: if there is no complete checkpoint.
@@ -82,7 +84,9 @@ class LearningCheckpoint:
         path = self.latest()
         if path is None:
             raise FileNotFoundError(f"no complete checkpoint in {self.folder}")
-        model = cls.load(path / "model.zip", env=env, teacher=teacher, **load_kwargs)
+        if teacher is not None:
+            load_kwargs["teacher"] = teacher
+        model = cls.load(path / "model.zip", env=env, **load_kwargs)
         model.load_replay_buffer(path / "buffer.pkl")
         return model, json.loads((path / "state.json").read_text())
 
@@ -156,6 +160,28 @@ def start_or_resume(checkpoint: LearningCheckpoint, cls: Any, env: Any, teacher:
     model, state = checkpoint.load(cls, env, teacher, **load_kwargs)
     model.resume_round(answered_since(store, session, model.rounds, kind))
     return model, state
+
+
+def step_checkpoint_callback(checkpoint: LearningCheckpoint, every_steps: int,
+                             state: Any) -> Any:
+    """An SB3 callback that checkpoints every ``every_steps`` env steps.
+
+    For a learner without feedback rounds, e.g. SAC on the true reward.
+
+    Args:
+        checkpoint: where to save.
+        every_steps: env steps between checkpoints (>= 1).
+        state: ``state() -> dict``, the runner state to save with the model (JSON).
+    """
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class SaveEverySteps(BaseCallback):
+        def _on_step(self) -> bool:
+            if self.model.num_timesteps % every_steps == 0:
+                checkpoint.save(self.model, state())
+            return True
+
+    return SaveEverySteps()
 
 
 def checkpoint_callback(checkpoint: LearningCheckpoint, every_rounds: int,

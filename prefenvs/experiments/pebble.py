@@ -2,8 +2,11 @@
 
 ``prefenvs run configs/pebble_pendulum.yaml --out DIR`` trains one PEBBLE per seed (in parallel
 processes) and writes ``config.yaml``, ``labels.sqlite`` (every query and answer, one session per
-seed), ``metrics.csv`` (true evaluation return against steps and labels), ``model_seed<S>.zip``,
-``learning_curve.png`` and ``summary.md`` into DIR.
+seed), ``metrics.csv`` (true evaluation return, and success rate where the env reports
+``info["success"]`` as Meta-world does, against steps and labels), ``model_seed<S>.zip``,
+``learning_curve.png`` and ``summary.md`` into DIR. With ``sac_baseline: true`` the same SAC
+(networks, batch, steps, core) is also trained on the true reward per seed
+(``sac_seed<S>.zip``), the curve PEBBLE is read against.
 
 A re-run into the same DIR resumes: finished seeds are taken as they are, the others continue
 from their last checkpoint (``checkpoints/seed<S>``, written after every feedback round), and
@@ -148,6 +151,9 @@ class PebbleConfig(StrictModel):
     """Feedback rounds between checkpoints (model, replay buffer, evaluations so far), from
     which a re-run into the same folder resumes; answers given after the last checkpoint are
     read back from ``labels.sqlite``, so no query is asked twice."""
+    sac_baseline: bool = False
+    """Also train SAC on the true reward for every seed (the same SAC settings and steps;
+    checkpointed every ``pebble.num_interact`` steps)."""
 
     @model_validator(mode="after")
     def _known_env(self) -> PebbleConfig:
@@ -179,25 +185,55 @@ def run_logger(folder: Path, verbose: int = 0):
     return configure(str(folder), formats)
 
 
-def _train_one(config_data: dict[str, Any], seed: int, out_dir: str, verbose: int) -> dict:
-    """Train (or resume, or return the finished result of) the run of one seed."""
-    import torch as th
-    from stable_baselines3.common.callbacks import BaseCallback
-    from stable_baselines3.common.evaluation import evaluate_policy
-    from stable_baselines3.common.monitor import Monitor
+def evaluate_with_success(model: Any, env: Any, episodes: int) -> tuple[float, float]:
+    """Mean return and success rate of ``episodes`` deterministic episodes.
 
-    from agents.pebble import PEBBLE
-    from oracles import RecordingTeacher, ScriptedTeacher
+    An episode succeeds when any step's ``info["success"]`` is true (Meta-world's flag); the
+    rate is NaN for an env that never reports one. SB3's ``evaluate_policy`` runs the episodes.
+    """
+    from stable_baselines3.common.evaluation import evaluate_policy
+
+    flags: list[bool] = []
+    state = {"now": False, "reported": False}
+
+    def track(local: dict[str, Any], _globals: dict[str, Any]) -> None:
+        info = local["info"]
+        if "success" in info:
+            state["reported"] = True
+            state["now"] = state["now"] or bool(info["success"])
+        if local["done"]:
+            flags.append(state["now"])
+            state["now"] = False
+
+    mean, _ = evaluate_policy(model, env, n_eval_episodes=episodes, callback=track)
+    rate = float(np.mean(flags)) if state["reported"] and flags else float("nan")
+    return float(mean), rate
+
+
+def _train_one(config_data: dict[str, Any], seed: int, out_dir: str, verbose: int,
+               learner: str = "pebble") -> dict:
+    """Train (or resume, or return the finished result of) the run of one seed.
+
+    ``learner`` is ``"pebble"`` or ``"sac"`` (the true-reward baseline).
+    """
+    import torch as th
+    from stable_baselines3.common.monitor import Monitor
 
     config = PebbleConfig.model_validate(config_data)
     out = Path(out_dir)
-    checkpoint = LearningCheckpoint(out / "checkpoints" / f"seed{seed}")
+    checkpoint = LearningCheckpoint(
+        out / "checkpoints" / (f"seed{seed}" if learner == "pebble" else f"sac-seed{seed}"))
     finished = checkpoint.result()
     if finished is not None:
         return finished
     th.set_num_threads(config.torch_threads)
     env = _make_env(config, seed)
     eval_env = Monitor(_make_env(config, seed + 10_000))
+    if learner == "sac":
+        return _train_sac(config, seed, out, verbose, checkpoint, env, eval_env)
+
+    from agents.pebble import PEBBLE
+    from oracles import RecordingTeacher, ScriptedTeacher
     t = config.teacher
     teacher = ScriptedTeacher(
         t.preset, beta=t.beta, gamma=t.gamma, eps_mistake=t.eps_mistake, eps_skip=t.eps_skip,
@@ -220,33 +256,87 @@ def _train_one(config_data: dict[str, Any], seed: int, out_dir: str, verbose: in
         logs = logs / f"resumed-at-{model.num_timesteps}"
     model.set_logger(run_logger(logs, verbose))
 
-    class Evaluate(BaseCallback):
-        def _on_step(self) -> bool:
-            if self.num_timesteps % config.eval_freq == 0:
-                mean, _ = evaluate_policy(model, eval_env, n_eval_episodes=config.eval_episodes)
-                rows.append({
-                    "seed": seed, "timestep": self.num_timesteps, "feedback": model.feedback,
-                    "labeled_feedback": model.labeled_feedback, "eval_return": float(mean),
-                })
-                model.logger.record("eval/mean_reward", float(mean))
-                model.dump_logs()  # logs every eval_freq steps too, not only at episode ends
-            return True
-
     start = time.perf_counter()
     remaining = config.total_timesteps - model.num_timesteps
     if remaining > 0:
         model.learn(remaining, callback=[
-            Evaluate(), checkpoint_callback(checkpoint, config.checkpoint_rounds,
-                                            lambda: {"rows": rows})],
+            _evaluation_callback(config, seed, "pebble", eval_env, rows),
+            checkpoint_callback(checkpoint, config.checkpoint_rounds,
+                                lambda: {"rows": rows})],
                     reset_num_timesteps=model.num_timesteps == 0)
     seconds = time.perf_counter() - start
     model.logger.dump(model.num_timesteps)  # last values, even when shorter than log_interval
     model.save(out / f"model_seed{seed}.zip")
     recorder.close()
     assert model.reward_model is not None
-    result = {"seed": seed, "rows": rows, "seconds": seconds, "feedback": model.feedback,
-              "labeled_feedback": model.labeled_feedback,
+    result = {"seed": seed, "learner": "pebble", "rows": rows, "seconds": seconds,
+              "feedback": model.feedback, "labeled_feedback": model.labeled_feedback,
               "reward_dtype": str(model.reward_model.train_dtype)}
+    checkpoint.finish(result)
+    return result
+
+
+def _evaluation_callback(config: PebbleConfig, seed: int, learner: str, eval_env: Any,
+                         rows: list[dict[str, Any]]) -> Any:
+    """A callback that evaluates on the true reward every ``eval_freq`` steps.
+
+    Each evaluation is appended to ``rows`` and recorded in SB3's logger.
+    """
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class Evaluate(BaseCallback):
+        def _on_step(self) -> bool:
+            if self.num_timesteps % config.eval_freq == 0:
+                mean, success = evaluate_with_success(self.model, eval_env, config.eval_episodes)
+                rows.append({
+                    "seed": seed, "learner": learner, "timestep": self.num_timesteps,
+                    "feedback": getattr(self.model, "feedback", 0),
+                    "labeled_feedback": getattr(self.model, "labeled_feedback", 0),
+                    "eval_return": mean, "success_rate": success,
+                })
+                self.model.logger.record("eval/mean_reward", mean)
+                if np.isfinite(success):
+                    self.model.logger.record("eval/success_rate", success)
+                self.model.dump_logs()  # logs every eval_freq steps too, not only at episodes
+            return True
+
+    return Evaluate()
+
+
+def _train_sac(config: PebbleConfig, seed: int, out: Path, verbose: int,
+               checkpoint: LearningCheckpoint, env: Any, eval_env: Any) -> dict:
+    """SAC on the true reward with PEBBLE's SAC settings (the baseline of ``sac_baseline``)."""
+    from agents.common.fast_sac import FastSAC
+    from prefenvs.experiments.checkpoints import step_checkpoint_callback
+
+    sac = config.sac.model_dump()
+    net_arch = sac.pop("net_arch")
+    core, precision = sac.pop("sac_core"), sac.pop("sac_precision")
+    if checkpoint.latest() is not None:
+        model, state = checkpoint.load(FastSAC, env, device=config.sac.device)
+    else:
+        model = FastSAC("MlpPolicy", env, core=core, precision=precision, **sac,
+                        policy_kwargs={"net_arch": net_arch}, seed=seed,
+                        verbose=max(0, verbose - 1))
+        state = {}
+    rows: list[dict[str, Any]] = state.get("rows", [])
+    logs = out / "logs" / f"sac-seed{seed}"
+    if model.num_timesteps:
+        logs = logs / f"resumed-at-{model.num_timesteps}"
+    model.set_logger(run_logger(logs, verbose))
+    start = time.perf_counter()
+    remaining = config.total_timesteps - model.num_timesteps
+    if remaining > 0:
+        model.learn(remaining, callback=[
+            _evaluation_callback(config, seed, "sac", eval_env, rows),
+            step_checkpoint_callback(checkpoint, config.pebble.num_interact,
+                                     lambda: {"rows": rows})],
+                    reset_num_timesteps=model.num_timesteps == 0)
+    seconds = time.perf_counter() - start
+    model.logger.dump(model.num_timesteps)
+    model.save(out / f"sac_seed{seed}.zip")
+    result = {"seed": seed, "learner": "sac", "rows": rows, "seconds": seconds, "feedback": 0,
+              "labeled_feedback": 0, "reward_dtype": "true reward"}
     checkpoint.finish(result)
     return result
 
@@ -261,11 +351,14 @@ def run_pebble(config: PebbleConfig, out_dir: str | Path, verbose: int = 1) -> P
     """
     out = start_run_folder(out_dir, config)
     data = config.model_dump(mode="json")
-    results = map_runs(_train_one, [(data, s, str(out), verbose) for s in config.seeds],
-                       config.workers, progress="seeds" if verbose >= 1 else None)
-    rows = [row for r in results for row in r["rows"]]
-    write_csv(out / "metrics.csv", rows,
-              ["seed", "timestep", "feedback", "labeled_feedback", "eval_return"])
+    learners = ["pebble", "sac"] if config.sac_baseline else ["pebble"]
+    results = map_runs(_train_one, [(data, s, str(out), verbose, learner)
+                                    for learner in learners for s in config.seeds],
+                       config.workers, progress="runs" if verbose >= 1 else None)
+    rows = [{"learner": r.get("learner", "pebble"), "success_rate": float("nan"), **row}
+            for r in results for row in r["rows"]]
+    write_csv(out / "metrics.csv", rows, ["learner", "seed", "timestep", "feedback",
+                                          "labeled_feedback", "eval_return", "success_rate"])
     _write_figure(rows, out / "learning_curve.png")
     _write_summary(config, results, out / "summary.md")
     if verbose >= 1:
@@ -273,20 +366,44 @@ def run_pebble(config: PebbleConfig, out_dir: str | Path, verbose: int = 1) -> P
     return out
 
 
+LEARNER_LABELS = {"pebble": "PEBBLE (scripted teacher)", "sac": "SAC (true reward)"}
+
+
 def _write_figure(rows: list[dict[str, Any]], path: Path) -> None:
-    fig, axes = pyplot().subplots(1, 2, figsize=(10, 4))
-    for seed in sorted({r["seed"] for r in rows}):
-        mine = [r for r in rows if r["seed"] == seed]
-        axes[0].plot([r["timestep"] for r in mine], [r["eval_return"] for r in mine],
-                     label=f"seed {seed}")
-        axes[1].plot([r["labeled_feedback"] for r in mine], [r["eval_return"] for r in mine],
-                     marker=".", label=f"seed {seed}")
-    axes[0].set_xlabel("env steps")
-    axes[1].set_xlabel("labels")
-    for ax in axes:
-        ax.set_ylabel("true evaluation return")
+    """Plot the learning curves.
+
+    Return (and success rate, where reported) against env steps, each learner's mean and its
+    seeds; PEBBLE's return against labels.
+    """
+    has_success = any(np.isfinite(r["success_rate"]) for r in rows)
+    panels = ["eval_return", *(["success_rate"] if has_success else []), "labels"]
+    fig, axes = pyplot().subplots(1, len(panels), figsize=(5 * len(panels), 4))
+    colours = {"pebble": "tab:blue", "sac": "tab:gray"}
+    for learner in [name for name in LEARNER_LABELS if any(r["learner"] == name for r in rows)]:
+        mine = [r for r in rows if r["learner"] == learner]
+        seeds = sorted({r["seed"] for r in mine})
+        for ax, key in zip(axes, panels[:-1], strict=False):
+            steps = sorted({r["timestep"] for r in mine})
+            means = [np.nanmean([r[key] for r in mine if r["timestep"] == t]) for t in steps]
+            for seed in seeds:
+                curve = [r for r in mine if r["seed"] == seed]
+                ax.plot([r["timestep"] for r in curve], [r[key] for r in curve],
+                        color=colours[learner], alpha=0.3, lw=0.8)
+            ax.plot(steps, means, color=colours[learner], lw=2,
+                    label=f"{LEARNER_LABELS[learner]}, mean of {len(seeds)}")
+        if learner == "pebble":
+            for seed in seeds:
+                curve = [r for r in mine if r["seed"] == seed]
+                axes[-1].plot([r["labeled_feedback"] for r in curve],
+                              [r["eval_return"] for r in curve], marker=".",
+                              label=f"seed {seed}")
+    names = {"eval_return": "true evaluation return", "success_rate": "success rate"}
+    for ax, key in zip(axes, panels, strict=True):
+        ax.set_xlabel("labels" if key == "labels" else "env steps")
+        ax.set_ylabel(names.get(key, "true evaluation return"))
         ax.grid(alpha=0.3)
-    axes[0].legend()
+        ax.legend(fontsize=8)
+    axes[-1].set_title("PEBBLE: return against labels", fontsize=9)
     save_figure(fig, path, dpi=100)
 
 
@@ -302,20 +419,27 @@ def _write_summary(config: PebbleConfig, results: list[dict], path: Path) -> Non
         f"- reward training in {', '.join(sorted({r['reward_dtype'] for r in results}))} "
         f"(reward_precision `{config.pebble.reward_precision}`)",
         "",
-        "| seed | final eval return | labels | queries | seconds | steps/s |",
-        "|---|---|---|---|---|---|",
+        "| learner | seed | final eval return | final success rate | labels | queries | "
+        "seconds | steps/s |",
+        "|---|---|---|---|---|---|---|---|",
     ]
-    finals = []
+    finals: dict[str, list[float]] = {}
     for r in results:
-        final = r["rows"][-1]["eval_return"] if r["rows"] else float("nan")
-        finals.append(final)
+        last = r["rows"][-1] if r["rows"] else {}
+        final = last.get("eval_return", float("nan"))
+        success = last.get("success_rate", float("nan"))
+        learner = r.get("learner", "pebble")
+        finals.setdefault(learner, []).append(final)
         lines.append(
-            f"| {r['seed']} | {final:.1f} | {r['labeled_feedback']} | {r['feedback']} | "
-            f"{r['seconds']:.0f} | {config.total_timesteps / r['seconds']:.1f} |"
+            f"| {learner} | {r['seed']} | {final:.1f} | {success:.2f} | "
+            f"{r['labeled_feedback']} | {r['feedback']} | {r['seconds']:.0f} | "
+            f"{config.total_timesteps / max(r['seconds'], 1e-9):.1f} |"
         )
-    lines += ["", f"Mean final return: {np.nanmean(finals):.1f}", "",
-              "Files: `config.yaml`, `labels.sqlite`, `metrics.csv`, `learning_curve.png`, "
-              "`model_seed<S>.zip`, `summary.md`.", ""]
+    lines.append("")
+    lines += [f"Mean final return, {LEARNER_LABELS[k]}: {np.nanmean(v):.1f}"
+              for k, v in finals.items()]
+    lines += ["", "Files: `config.yaml`, `labels.sqlite`, `metrics.csv`, `learning_curve.png`, "
+              "`model_seed<S>.zip` (and `sac_seed<S>.zip`), `summary.md`.", ""]
     write_summary(path, lines)
 
 
@@ -325,5 +449,5 @@ def _run_config(config: PebbleConfig, out_dir: Path, verbose: int) -> Path:
 
 register_experiment(
     "pebble", PebbleConfig, _run_config, "PEBBLE (SAC + learned reward) with a scripted teacher",
-    resumable=True, metrics=("feedback", "labeled_feedback", "eval_return"),
+    resumable=True, metrics=("feedback", "labeled_feedback", "eval_return", "success_rate"),
 )

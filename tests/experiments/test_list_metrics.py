@@ -22,7 +22,7 @@ def test_list_metrics_prints_every_kind_and_exits(capsys):
         main(["run", "--list-metrics"])
     assert stop.value.code == 0
     lines = capsys.readouterr().out.splitlines()
-    assert "pebble: feedback, labeled_feedback, eval_return" in lines
+    assert "pebble: feedback, labeled_feedback, eval_return, success_rate" in lines
     (front,) = [line for line in lines if line.startswith("front: ")]
     assert "elmap/hypervolume" in front
 
