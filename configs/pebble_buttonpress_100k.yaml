@@ -1,7 +1,9 @@
-# PEBBLE on Meta-world button-press-v3 for 100k steps (issue 16's long run), the paper's networks
-# and feedback interval, scripted oracle teacher, 3 seeds. With the fast SAC core (the PEBBLE
-# default) bench/sac_speed.py measures the step rate; the projected time is in the README's
-# PEBBLE "Speed" paragraph. Run it niced in the background, one torch thread per seed:
+# PEBBLE on Meta-world button-press-v3 for 100k steps, the paper's networks and feedback
+# interval, scripted oracle teacher, 3 seeds, beside SAC on the true reward (sac_baseline) for
+# the same seeds: return and success rate against env steps in learning_curve.png. With the fast
+# SAC core at 16.4 steps/s per process (bench/sac_speed.py, one thread, 2-core Xeon at 2.0 GHz
+# without AMX) the 6 runs are about 10 core-hours, so give it a bigger machine or several
+# sessions: a re-run into the same folder resumes every run from its last checkpoint.
 #   nice -n 10 prefenvs run configs/pebble_buttonpress_100k.yaml --out runs/pebble_bp100k
 experiment: pebble
 env_id: Meta-World/MT1
@@ -28,6 +30,7 @@ sac:
   batch_size: 512
   buffer_size: 100000
   net_arch: [256, 256, 256]
+sac_baseline: true         # SAC on the true reward, same SAC, per seed
 eval_freq: 5000
 eval_episodes: 10
 torch_threads: 1

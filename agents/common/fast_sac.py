@@ -28,6 +28,7 @@ followed by SB3's default ``nn.ReLU``, batch norm) falls back to SB3's own ``tra
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Literal, get_args
@@ -290,6 +291,12 @@ class FastSAC(SAC):
 
     def _setup_model(self) -> None:
         super()._setup_model()
+        if self.core == "fast" and self.precision == "bfloat16" and \
+                self.device.type == "cpu" and not cpu_has_bfloat16():
+            warnings.warn(
+                "sac_precision='bfloat16' on a CPU without AMX or AVX512-BF16: its bfloat16 "
+                "products are emulated and slower than float32 (0.5-0.6x SB3 on such a CPU, "
+                "bench/sac_speed.py); use 'float32' here", stacklevel=3)
         if self.core == "fast" and self.ent_coef_optimizer is not None:
             self.ent_coef_optimizer = th.optim.Adam(
                 [self.log_ent_coef], lr=self.lr_schedule(1), **_fused_kwargs(self.device)
@@ -516,6 +523,18 @@ class FastSAC(SAC):
 def _rows(sample: dict[str, Any], rows: slice) -> dict[str, Any]:
     """The given rows of every tensor of an actor sample (lists: of each tensor in them)."""
     return {k: [t[rows] for t in v] if isinstance(v, list) else v[rows] for k, v in sample.items()}
+
+
+def cpu_has_bfloat16() -> bool:
+    """Whether this CPU multiplies bfloat16 in hardware (AMX tiles or AVX512-BF16).
+
+    Reads torch's CPU feature probes; True when torch does not have them (nothing to warn of).
+    """
+    probes = [getattr(th.cpu, name, None)
+              for name in ("_is_amx_tile_supported", "_is_avx512_bf16_supported")]
+    if any(probe is None for probe in probes):
+        return True
+    return any(probe() for probe in probes)
 
 
 def _fused_kwargs(device: th.device) -> dict[str, Any]:

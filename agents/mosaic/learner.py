@@ -287,7 +287,9 @@ class MOSAIC(PEBBLE):
                 continue
             seg0, seg1, mu = data.arrays()
             settings = {"batch_size": self.reward_batch_size, "max_epochs": self.reward_max_epochs,
-                        "target_accuracy": self.reward_target_accuracy}
+                        "target_accuracy": self.reward_target_accuracy,
+                        "max_minibatches": self.reward_minibatches
+                        if self.reward_update == "bounded" else None}
             mask = counts = None
             if self.use_highlights:
                 # g_i searches with the model as it was before this round (None at first)

@@ -214,6 +214,7 @@ def train_with_highlights(
     batch_size: int = 128,
     max_epochs: int = 50,
     target_accuracy: float = 0.97,
+    max_minibatches: int | None = None,
 ) -> TrainResult:
     """Fit an ensemble on L_MOSAIC: cross-entropy plus the highlight term (:func:`highlight_loss`).
 
@@ -233,6 +234,8 @@ def train_with_highlights(
         batch_size: pairs per minibatch.
         max_epochs: most passes over the data.
         target_accuracy: stop after an epoch above this training accuracy.
+        max_minibatches: stop after this many minibatches in all (bounded reward training,
+            ``reward_update="bounded"``); None: no bound.
 
     Returns:
         A :class:`~agents.common.reward_models.TrainResult` (loss without the highlight term).
@@ -251,7 +254,8 @@ def train_with_highlights(
         return weight * highlight_loss(rewards0, rewards1, tmask[index], tcounts[index])
 
     return ensemble.train(seg0, seg1, mu, batch_size=batch_size, max_epochs=max_epochs,
-                          target_accuracy=target_accuracy, extra_loss=highlight_term)
+                          target_accuracy=target_accuracy, extra_loss=highlight_term,
+                          max_minibatches=max_minibatches)
 
 
 class ObjectiveData:

@@ -152,3 +152,18 @@ def test_learn_save_load_and_fallbacks(tmp_path):
         FastSAC("MlpPolicy", env, core="jax")
     with pytest.raises(ValueError, match="precision must be one of"):
         FastSAC("MlpPolicy", env, precision="float16")
+
+
+@pytest.mark.parametrize("hardware", [True, False])
+def test_bfloat16_without_hardware_support_warns(monkeypatch, hardware):
+    import warnings
+
+    monkeypatch.setattr(th.cpu, "_is_amx_tile_supported", lambda: hardware)
+    monkeypatch.setattr(th.cpu, "_is_avx512_bf16_supported", lambda: False)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        FastSAC("MlpPolicy", gym.make("Pendulum-v1"), precision="bfloat16", device="cpu",
+                **_kwargs())
+        FastSAC("MlpPolicy", gym.make("Pendulum-v1"), device="cpu", **_kwargs())  # float32
+    emulated = [w for w in caught if "without AMX or AVX512-BF16" in str(w.message)]
+    assert len(emulated) == (0 if hardware else 1)

@@ -306,3 +306,19 @@ def test_env_without_vector_rewards(tmp_path):
                    learning_starts=4, unsup_steps=0)
     with pytest.raises(ObjectiveMismatchError, match=re.escape("info['vector_reward']")):
         model.learn(3)
+
+
+def test_bounded_training_with_highlights_stops_after_the_bound():
+    rng = np.random.default_rng(1)
+    n, T, D = 100, 6, 4  # 4 minibatches of 32 per epoch
+    seg0 = rng.normal(size=(n, T, D)).astype(np.float32)
+    seg1 = rng.normal(size=(n, T, D)).astype(np.float32)
+    mu = rng.integers(0, 2, n).astype(np.float32)
+    m, c = highlight_mask([(0, 0, 3, True)], T, 1.0)
+    ens = RewardEnsemble(D, n_members=2, hidden_sizes=(8,), seed=0)
+    steps = []
+    ens.optimizer.register_step_post_hook(lambda *_: steps.append(1))
+    out = train_with_highlights(ens, seg0, seg1, mu, np.stack([m] * n), np.stack([c] * n),
+                                batch_size=32, max_epochs=50, target_accuracy=2.0,
+                                max_minibatches=6)
+    assert len(steps) == 6 and out.epochs == 2
