@@ -100,6 +100,7 @@ def test_fixed_entropy_coefficient_and_target_interval():
         th.testing.assert_close(b, a, rtol=1e-5, atol=1e-6, msg=name)
 
 
+@pytest.mark.filterwarnings("ignore:sac_precision=.bfloat16. on a CPU without")
 def test_bfloat16_step_stays_close():
     """bfloat16 products: the same update up to bfloat16 rounding (8 bits of mantissa)."""
     ref, fast = _twins(th.optim.SGD, precision="bfloat16")
@@ -130,6 +131,7 @@ def test_exploration_actions_follow_the_policy():
     assert a_fast.shape == (1, 1) and np.abs(a_fast).max() <= 2.0  # Pendulum's torque bound
 
 
+@pytest.mark.filterwarnings("ignore:sac_precision=.bfloat16. on a CPU without")
 def test_learn_save_load_and_fallbacks(tmp_path):
     env = gym.make("Pendulum-v1")
     model = FastSAC("MlpPolicy", env, precision="bfloat16", **_kwargs())
