@@ -357,8 +357,7 @@ def pareto_front(
         algorithm=algorithm,
         seed=seed,
         n_evals=evaluated,
-        gripper_key_points=np.zeros(0, np.int64) if gripper_key_points is None
-        else gripper_key_points,
+        gripper_key_points=() if gripper_key_points is None else gripper_key_points,
     )
     front._elastic_map = emap
     return front

@@ -162,6 +162,28 @@ def start_or_resume(checkpoint: LearningCheckpoint, cls: Any, env: Any, teacher:
     return model, state
 
 
+def _saving_callback(checkpoint: LearningCheckpoint, state: Any, progress: Any,
+                     every: int) -> Any:
+    """An SB3 callback that checkpoints as ``progress(model)`` advances.
+
+    It saves whenever ``progress(model)`` has grown by ``every`` since the last save (or since
+    training started).
+    """
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class SaveCheckpoint(BaseCallback):
+        def _on_training_start(self) -> None:
+            self.saved_at = progress(self.model)
+
+        def _on_step(self) -> bool:
+            if progress(self.model) >= self.saved_at + every:
+                checkpoint.save(self.model, state())
+                self.saved_at = progress(self.model)
+            return True
+
+    return SaveCheckpoint()
+
+
 def step_checkpoint_callback(checkpoint: LearningCheckpoint, every_steps: int,
                              state: Any) -> Any:
     """An SB3 callback that checkpoints every ``every_steps`` env steps.
@@ -173,15 +195,7 @@ def step_checkpoint_callback(checkpoint: LearningCheckpoint, every_steps: int,
         every_steps: env steps between checkpoints (>= 1).
         state: ``state() -> dict``, the runner state to save with the model (JSON).
     """
-    from stable_baselines3.common.callbacks import BaseCallback
-
-    class SaveEverySteps(BaseCallback):
-        def _on_step(self) -> bool:
-            if self.model.num_timesteps % every_steps == 0:
-                checkpoint.save(self.model, state())
-            return True
-
-    return SaveEverySteps()
+    return _saving_callback(checkpoint, state, lambda model: model.num_timesteps, every_steps)
 
 
 def checkpoint_callback(checkpoint: LearningCheckpoint, every_rounds: int,
@@ -193,16 +207,4 @@ def checkpoint_callback(checkpoint: LearningCheckpoint, every_rounds: int,
         every_rounds: feedback rounds between checkpoints (>= 1).
         state: ``state() -> dict``, the runner state to save with the model (JSON).
     """
-    from stable_baselines3.common.callbacks import BaseCallback
-
-    class SaveAfterRounds(BaseCallback):
-        def _on_training_start(self) -> None:
-            self.saved_rounds = self.model.rounds
-
-        def _on_step(self) -> bool:
-            if self.model.rounds >= self.saved_rounds + every_rounds:
-                checkpoint.save(self.model, state())
-                self.saved_rounds = self.model.rounds
-            return True
-
-    return SaveAfterRounds()
+    return _saving_callback(checkpoint, state, lambda model: model.rounds, every_rounds)
