@@ -17,6 +17,10 @@ SB3's ``SAC.train`` computes (same losses, same order of updates, same random dr
 - exploration actions drawn the same lean way (SB3's ``predict`` round trip is skipped);
 - optionally (``precision="bfloat16"``) the hidden layers' matrix products in bfloat16 (AMX
   on recent Intel CPUs); the output layers, weights, optimizer state and losses stay float32.
+  The kernels are probed on the machine (:mod:`agents.common.cpu_kernels`): without oneDNN's
+  fused bfloat16 linear + ReLU (AVX2-only CPUs) the layers run as bfloat16 ``addmm`` + ReLU, and
+  where bfloat16 products fail the step runs in float32 (:attr:`FastSAC.step_precision`), each
+  with a warning that names the reason.
 
 Everything else is SB3's: policies, replay buffers (and their hooks), callbacks, loggers,
 ``save``/``load``. A model the fast step cannot read (gSDE, image or dict observations, a
@@ -43,6 +47,8 @@ from stable_baselines3.common.torch_layers import FlattenExtractor
 from stable_baselines3.common.type_aliases import GymEnv
 from torch import nn
 
+from agents.common.cpu_kernels import bfloat16_matmul_error, fused_linear_relu_error
+
 __all__ = ["SAC_CORES", "SAC_PRECISIONS", "FastSAC", "SACCore", "SACPrecision", "fast_step_plan"]
 
 SACCore = Literal["fast", "sb3"]
@@ -63,20 +69,6 @@ _SQUASH_EPS = 1e-6  # SB3's SquashedDiagGaussianDistribution epsilon
 
 _LOW_MIN_INPUTS = 16
 """Layers with fewer inputs stay float32 in bfloat16 mode (the cast costs more than it saves)."""
-
-
-
-def _has_fused_linear_relu() -> bool:
-    """Whether oneDNN's linear + ReLU kernel is there (one pass instead of two on a CPU)."""
-    try:
-        x = th.ones(2, 3)
-        out = th.ops.mkldnn._linear_pointwise(x, th.ones(4, 3), th.zeros(4), "relu", [], "")
-        return bool(th.allclose(out, th.full((2, 4), 3.0)))
-    except (AttributeError, RuntimeError):
-        return False
-
-
-_FUSED_LINEAR_RELU = _has_fused_linear_relu()
 
 
 @dataclass(frozen=True)
@@ -195,7 +187,8 @@ def _forward(ws: Weights, x: th.Tensor, relu_last: bool) -> tuple[th.Tensor, lis
         inputs.append(x)
         if not (relu_last or j != last):
             x = th.addmm(b, x, w.t())
-        elif _FUSED_LINEAR_RELU and x.device.type == "cpu" and w.shape[1] >= _LOW_MIN_INPUTS:
+        elif x.device.type == "cpu" and w.shape[1] >= _LOW_MIN_INPUTS and \
+                fused_linear_relu_error(w.dtype) is None:
             x = th.ops.mkldnn._linear_pointwise(x, w, b, "relu", [], "")
         else:
             x = th.addmm(b, x, w.t()).relu_()
@@ -284,6 +277,9 @@ class FastSAC(SAC):
         """Arithmetic of the fast step's hidden layers."""
         if core == "fast":
             kwargs["policy_kwargs"] = _with_fused_adam(kwargs.get("policy_kwargs"))
+        self.step_precision: SACPrecision = precision
+        """The arithmetic the fast step runs in here: ``precision``, or "float32" where this
+        CPU's bfloat16 products fail (probed in ``_setup_model``, with a warning)."""
         self._plan: FastStepPlan | None = None
         super().__init__(policy, env, _init_setup_model=False, **kwargs)  # type: ignore[arg-type]
         if _init_setup_model:
@@ -291,20 +287,45 @@ class FastSAC(SAC):
 
     def _setup_model(self) -> None:
         super()._setup_model()
-        if self.core == "fast" and self.precision == "bfloat16" and \
-                self.device.type == "cpu" and not cpu_has_bfloat16():
-            warnings.warn(
-                "sac_precision='bfloat16' on a CPU without AMX or AVX512-BF16: its bfloat16 "
-                "products are emulated and slower than float32 (0.5-0.6x SB3 on such a CPU, "
-                "bench/sac_speed.py); use 'float32' here", stacklevel=3)
+        self.step_precision = self._resolve_step_precision()
         if self.core == "fast" and self.ent_coef_optimizer is not None:
             self.ent_coef_optimizer = th.optim.Adam(
                 [self.log_ent_coef], lr=self.lr_schedule(1), **_fused_kwargs(self.device)
             )
         self._plan = fast_step_plan(self) if self.core == "fast" else None
 
+    def _resolve_step_precision(self) -> SACPrecision:
+        """The arithmetic the fast step can run here for ``precision``; warns of any fallback.
+
+        bfloat16 on a CPU is probed (:mod:`agents.common.cpu_kernels`), never assumed: where its
+        products fail the step runs in float32; where only oneDNN's fused bfloat16 linear + ReLU
+        is missing (AVX2-only CPUs) the hidden layers run as bfloat16 ``addmm`` + ReLU.
+        """
+        if self.core != "fast" or self.precision != "bfloat16" or self.device.type != "cpu":
+            return self.precision
+        notes = []
+        step: SACPrecision = "bfloat16"
+        matmul_error = bfloat16_matmul_error()
+        if matmul_error is not None:
+            step = "float32"
+            notes.append(f"bfloat16 products fail on this CPU ({matmul_error}); the fast step "
+                         "runs in float32")
+        else:
+            fused_error = fused_linear_relu_error(th.bfloat16)
+            if fused_error is not None:
+                notes.append("oneDNN's fused bfloat16 linear + ReLU kernel is missing on this "
+                             f"CPU ({fused_error}); hidden layers run as bfloat16 addmm + ReLU")
+            if not cpu_has_bfloat16():
+                notes.append("on a CPU without AMX or AVX512-BF16 its bfloat16 products are "
+                             "emulated and slower than float32 (0.5-0.6x SB3 on such a CPU, "
+                             "bench/sac_speed.py); use 'float32' here")
+        if notes:
+            warnings.warn("sac_precision='bfloat16': " + "; ".join(notes), stacklevel=4)
+        return step
+
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "_plan"]
+        # step_precision is probed again on the machine that loads the model
+        return [*super()._excluded_save_params(), "_plan", "step_precision"]
 
     @property
     def uses_fast_step(self) -> bool:
@@ -313,7 +334,7 @@ class FastSAC(SAC):
 
     # ----------------------------------------------------------------------------- the step
     def _low(self) -> th.dtype | None:
-        return th.bfloat16 if self.precision == "bfloat16" else None
+        return th.bfloat16 if self.step_precision == "bfloat16" else None
 
     def _actor_weights(self, low: th.dtype | None) -> tuple[Weights, th.Tensor, th.Tensor]:
         """The body's weights, and both heads stacked: weight (2 act_dim, h), bias (2 act_dim,)."""

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal, get_args
@@ -42,6 +43,8 @@ from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.torch_layers import create_mlp
 from torch import nn
 from torch.nn import functional as F
+
+from agents.common.cpu_kernels import bfloat16_autocast_error
 
 __all__ = [
     "ExtraLoss",
@@ -385,14 +388,26 @@ def _has_fast_bfloat16(device: th.device) -> bool:
 def resolve_precision(precision: str, device: th.device) -> Literal["float32", "bfloat16"]:
     """Turn a ``precision`` argument into the one used on ``device`` ("auto" decides).
 
+    bfloat16 is used only where a bfloat16-autocast layer's forward and backward pass work here
+    (probed once, :func:`agents.common.cpu_kernels.bfloat16_autocast_error`): "auto" then
+    takes float32 silently, an explicit "bfloat16" with a warning that names the reason.
+
     Raises:
         ValueError: for a value outside :data:`PRECISIONS`.
     """
     if precision not in PRECISIONS:
         raise ValueError(f"precision must be one of {PRECISIONS}, got {precision!r}")
-    if precision == "auto":
-        return "bfloat16" if _has_fast_bfloat16(device) else "float32"
-    return precision  # type: ignore[return-value]
+    if precision == "float32":
+        return "float32"
+    if precision == "auto" and not _has_fast_bfloat16(device):
+        return "float32"
+    error = bfloat16_autocast_error(device.type) if device.type in ("cpu", "cuda") else None
+    if error is not None:
+        if precision == "bfloat16":
+            warnings.warn(f"reward precision 'bfloat16' fails on this {device.type} ({error}); "
+                          "reward training runs in float32", stacklevel=3)
+        return "float32"
+    return "bfloat16"
 
 
 @dataclass(frozen=True)

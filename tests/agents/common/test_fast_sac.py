@@ -9,7 +9,12 @@ import torch as th
 from stable_baselines3 import SAC
 from stable_baselines3.common.logger import configure
 
+import agents.common.fast_sac as fast_sac_module
+from agents.common.cpu_kernels import bfloat16_matmul_error, fused_linear_relu_error
 from agents.common.fast_sac import FastSAC, fast_step_plan
+
+BFLOAT16_WARNING = "ignore:sac_precision='bfloat16'"
+"""Filter for FastSAC's bfloat16 warning (which CPU features it names depends on the machine)."""
 
 
 @pytest.fixture(autouse=True)
@@ -100,10 +105,15 @@ def test_fixed_entropy_coefficient_and_target_interval():
         th.testing.assert_close(b, a, rtol=1e-5, atol=1e-6, msg=name)
 
 
-@pytest.mark.filterwarnings("ignore:sac_precision=.bfloat16. on a CPU without")
+@pytest.mark.filterwarnings(BFLOAT16_WARNING)
 def test_bfloat16_step_stays_close():
-    """bfloat16 products: the same update up to bfloat16 rounding (8 bits of mantissa)."""
+    """bfloat16 products: the same update up to bfloat16 rounding (8 bits of mantissa).
+
+    Whichever kernels this CPU has: the fused oneDNN linear + ReLU where it exists, plain
+    bfloat16 addmm + ReLU where it does not (AVX2-only CPUs), float32 where bfloat16 fails.
+    """
     ref, fast = _twins(th.optim.SGD, precision="bfloat16")
+    assert fast.step_precision == ("float32" if bfloat16_matmul_error() else "bfloat16")
     before = copy.deepcopy(ref.policy.state_dict())
     _train_both(ref, fast, 1)
     for name, a in ref.policy.state_dict().items():
@@ -113,6 +123,50 @@ def test_bfloat16_step_stays_close():
         step_fast = fast.policy.state_dict()[name] - before[name]
         scale = step_ref.abs().max()
         assert (step_fast - step_ref).abs().max() <= 0.05 * scale + 1e-9, name
+
+
+def test_bfloat16_falls_back_to_float32_where_its_products_fail(monkeypatch):
+    """A CPU whose bfloat16 products fail: a warning with the reason, then float32's update."""
+    monkeypatch.setattr(fast_sac_module, "bfloat16_matmul_error", lambda: "RuntimeError: probe")
+    with pytest.warns(UserWarning, match=r"bfloat16 products fail on this CPU \(RuntimeError: "
+                                         r"probe\); the fast step runs in float32"):
+        ref, fast = _twins(th.optim.SGD, precision="bfloat16")
+    assert fast.precision == "bfloat16" and fast.step_precision == "float32"
+    _train_both(ref, fast, 1)
+    for (name, a), (_, b) in zip(ref.policy.state_dict().items(),
+                                 fast.policy.state_dict().items(), strict=True):
+        th.testing.assert_close(b, a, rtol=1e-5, atol=1e-6, msg=name)
+
+
+def test_missing_fused_kernel_runs_plain_products(monkeypatch):
+    """Without oneDNN's fused linear + ReLU a layer is addmm + ReLU: the same numbers, and
+    bfloat16 asked for on such a CPU says which kernel is missing."""
+    x = th.randn(64, 3, generator=th.Generator().manual_seed(0))
+    model = FastSAC("MlpPolicy", gym.make("Pendulum-v1"), **_kwargs())
+    ws = fast_sac_module._weights(model._plan.critics[0], None)
+    x = th.cat([x, th.zeros(64, 1)], dim=1)
+    kept, _ = fast_sac_module._forward(ws, x, relu_last=False)
+    monkeypatch.setattr(fast_sac_module, "fused_linear_relu_error", lambda dtype: "missing")
+    plain, _ = fast_sac_module._forward(ws, x, relu_last=False)
+    th.testing.assert_close(plain, kept, rtol=1e-5, atol=1e-6)
+    monkeypatch.setattr(fast_sac_module, "bfloat16_matmul_error", lambda: None)
+    with pytest.warns(UserWarning, match=r"fused bfloat16 linear \+ ReLU kernel is missing on "
+                                         r"this CPU \(missing\)"):
+        bf16 = FastSAC("MlpPolicy", gym.make("Pendulum-v1"), precision="bfloat16", device="cpu",
+                       **_kwargs())
+    assert bf16.step_precision == "bfloat16"
+
+
+@pytest.mark.parametrize("dtype", [th.float32, th.bfloat16])
+def test_kernel_probes_agree_with_the_kernels(dtype):
+    """The fused-kernel probe says None exactly when the kernel runs here (no CPU assumed)."""
+    x, w = th.ones(2, 32, dtype=dtype), th.ones(4, 32, dtype=dtype)
+    try:
+        out = th.ops.mkldnn._linear_pointwise(x, w, th.zeros(4, dtype=dtype), "relu", [], "")
+        runs = bool(th.all(out.float() == 32))
+    except RuntimeError:
+        runs = False
+    assert (fused_linear_relu_error(dtype) is None) == runs
 
 
 def test_exploration_actions_follow_the_policy():
@@ -131,7 +185,7 @@ def test_exploration_actions_follow_the_policy():
     assert a_fast.shape == (1, 1) and np.abs(a_fast).max() <= 2.0  # Pendulum's torque bound
 
 
-@pytest.mark.filterwarnings("ignore:sac_precision=.bfloat16. on a CPU without")
+@pytest.mark.filterwarnings(BFLOAT16_WARNING)
 def test_learn_save_load_and_fallbacks(tmp_path):
     env = gym.make("Pendulum-v1")
     model = FastSAC("MlpPolicy", env, precision="bfloat16", **_kwargs())
@@ -141,6 +195,7 @@ def test_learn_save_load_and_fallbacks(tmp_path):
     model.save(tmp_path / "fast.zip")
     loaded = FastSAC.load(tmp_path / "fast.zip", env=env)
     assert loaded.precision == "bfloat16" and loaded.uses_fast_step
+    assert loaded.step_precision == model.step_precision
     obs = env.observation_space.sample()
     np.testing.assert_allclose(loaded.predict(obs, deterministic=True)[0],
                                model.predict(obs, deterministic=True)[0], rtol=1e-6)

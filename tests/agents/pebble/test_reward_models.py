@@ -8,7 +8,9 @@ import torch
 from gymnasium import spaces
 from scipy import stats
 
+import agents.common.reward_models as reward_models_module
 from agents.common.buffers import TrueRewardReplayBuffer
+from agents.common.cpu_kernels import bfloat16_autocast_error
 from agents.common.reward_models import (
     RewardEnsemble,
     bradley_terry_loss,
@@ -93,7 +95,8 @@ def test_bfloat16_learns_the_ranking_float32_learns(rng):
     precision = "bfloat16"
     for p in ("float32", precision):
         model = RewardEnsemble(3, n_members=2, hidden_sizes=(32,), lr=3e-3, seed=0, precision=p)
-        assert model.train_dtype == p
+        runs_here = p == "float32" or bfloat16_autocast_error("cpu") is None
+        assert model.train_dtype == (p if runs_here else "float32")  # the fallback, tested below
         model.train(seg0, seg1, mu, batch_size=64, max_epochs=40)
         returns[p] = model.segment_returns(test).mean(0)
     truth = (test @ w).sum(1)
@@ -109,6 +112,23 @@ def test_precision_is_checked_and_saved(tmp_path):
     model = RewardEnsemble(3, n_members=1, hidden_sizes=(4,), precision="float32")
     model.save(tmp_path / "rm.pt")
     assert RewardEnsemble.load(tmp_path / "rm.pt").train_dtype == "float32"
+
+
+def test_bfloat16_falls_back_where_it_fails_here(monkeypatch):
+    """Where bfloat16 autocast fails: "bfloat16" warns with the reason, "auto" is silent, and
+    both train in float32."""
+    monkeypatch.setattr(reward_models_module, "bfloat16_autocast_error",
+                        lambda device_type: "RuntimeError: no kernel")
+    monkeypatch.setattr(reward_models_module, "_has_fast_bfloat16", lambda device: True)
+    with pytest.warns(UserWarning, match=r"'bfloat16' fails on this cpu \(RuntimeError: no "
+                                         r"kernel\); reward training runs in float32"):
+        asked = RewardEnsemble(3, n_members=1, hidden_sizes=(4,), precision="bfloat16")
+    assert asked.precision == "bfloat16" and asked.train_dtype == "float32"
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert RewardEnsemble(3, n_members=1, hidden_sizes=(4,)).train_dtype == "float32"
 
 
 def test_extra_loss_sees_each_member_s_minibatches(rng):
