@@ -21,8 +21,9 @@ $(STAMP): pyproject.toml | $(BIN)/python
 demo: $(STAMP)
 	$(BIN)/prefenvs demo --out $(OUT)
 
+# -n auto: one pytest-xdist worker per core (tests/conftest.py gives each one torch thread)
 test: $(STAMP) browser
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n auto
 
 # The labelling page's tests drive Debian's Chromium; install it when missing (fails loudly
 # without apt, so CI never skips the browser test silently).

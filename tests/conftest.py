@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+import shutil
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -9,6 +12,62 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 """The project root (configs/, README.md)."""
+
+_OWN_BASETEMP = "_prefenvs_own_basetemp"
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    """Give the run one fresh tmp root of its own (unless ``--basetemp`` names one).
+
+    Pytest's default root (``pytest-of-<user>/pytest-<n>``) stays in the system's temporary
+    folder after every run; this one is removed when the run passes (kept, and named, when
+    it fails). xdist's workers get sub-folders of it from the controller.
+    """
+    if hasattr(config, "workerinput"):  # an xdist worker: the cores are shared out already
+        for threads in ("OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+            os.environ.setdefault(threads, "1")
+    if config.option.basetemp is None and not hasattr(config, "workerinput"):
+        config.option.basetemp = tempfile.mkdtemp(prefix="prefenvs-pytest-")
+        setattr(config, _OWN_BASETEMP, config.option.basetemp)
+
+
+def pytest_unconfigure(config: pytest.Config) -> None:
+    own = getattr(config, _OWN_BASETEMP, None)
+    if own is None:
+        return
+    if getattr(config, "_prefenvs_failed", False):
+        print(f"\ntemporary files of this run are kept in {own}")
+    else:
+        shutil.rmtree(own, ignore_errors=True)
+
+
+def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
+    session.config._prefenvs_failed = exitstatus not in (0, 5)  # type: ignore[attr-defined]
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _temporary_files_inside_pytest_tmp(tmp_path_factory: pytest.TempPathFactory):
+    """Everything the suite writes to a temporary folder goes under pytest's own tmp path.
+
+    SB3 makes a ``SB3-<date>`` log folder for every model that learns without a logger of its
+    own (``SB3_LOGDIR`` names one folder instead); ``TMPDIR`` (and :mod:`tempfile`'s cached
+    choice) catch the rest, in this process and in the subprocesses the tests start. Pytest
+    removes its tmp paths of passing tests (``tmp_path_retention_policy``), so a run leaves
+    nothing in the system's temporary folder.
+    """
+    tmp = tmp_path_factory.mktemp("tmp")
+    sb3 = tmp_path_factory.mktemp("sb3-logs")
+    saved = {key: os.environ.get(key) for key in ("TMPDIR", "SB3_LOGDIR")}
+    saved_tempdir = tempfile.tempdir
+    os.environ["TMPDIR"], os.environ["SB3_LOGDIR"] = str(tmp), str(sb3)
+    tempfile.tempdir = str(tmp)
+    yield
+    tempfile.tempdir = saved_tempdir
+    for key, value in saved.items():
+        if value is None:
+            os.environ.pop(key, None)
+        else:
+            os.environ[key] = value
 
 
 @pytest.fixture
