@@ -36,6 +36,7 @@ browser:
 # The reference documentation (Sphinx, warnings are errors): open docs/_build/html/index.html.
 docs: $(STAMP)
 	$(BIN)/sphinx-build -W --keep-going -q -b html docs docs/_build/html
+	@echo "docs built: open docs/_build/html/index.html"
 
 bench: $(STAMP)
 	$(BIN)/python bench/elmap.py

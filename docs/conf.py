@@ -1,7 +1,14 @@
 """Sphinx configuration of the prefenvs reference documentation (``make docs``)."""
 
 import sys
+import warnings
 from pathlib import Path
+
+# sphinx-autodoc-typehints still calls a parser API that Sphinx 9 deprecates (once per
+# docstring: 100+ lines of noise); it works until Sphinx 10, which its next release supports
+warnings.filterwarnings("ignore", message=r".*set_application' is deprecated",
+                        module="sphinx_autodoc_typehints")
+warnings.filterwarnings("ignore", message=r".*set_application' is deprecated")
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE / "_ext"))
