@@ -60,7 +60,14 @@ from werkzeug.serving import BaseWSGIServer, make_server
 
 from oracles.errors import LabelStoreError
 from oracles.human.ids import LABELLER_PATTERN, check_labeller, teacher_id
-from oracles.human.render import VIDEO_EXT, Renderer, clip_names, ensure_media
+from oracles.human.render import (
+    VIDEO_EXT,
+    Renderer,
+    clip_names,
+    ensure_media,
+    equal_options,
+    position_axes,
+)
 from oracles.labels.jsonl import MAX_TEXT_CHARS
 from oracles.labels.store import AlreadyAnsweredError, LabelStore, StoredAnswer
 from oracles.queries import (
@@ -203,6 +210,7 @@ def _choice_plot_data(query: Choice | Ranking) -> dict[str, Any]:
     demo = query.context.get("demonstration")
     return {
         "dim": d,
+        "axes": position_axes(query, d),
         "options": [opt.trajectory.tolist() for opt in query.options],
         "demonstration": demo if isinstance(demo, list) and demo else None,
     }
@@ -416,7 +424,7 @@ def create_app(
             return page("rating.html", lo=query.scale[0], hi=query.scale[1], **common)
         # a choice or ranking of segments is watched as clips; of reproductions, plotted
         views = {"clips": shows_segments(query), "options": _option_rows(query),
-                 "plot_data": _choice_plot_data(query)}
+                 "plot_data": _choice_plot_data(query), "equal": equal_options(query)}
         if isinstance(query, Ranking):
             return page("ranking.html", complete=query.complete, ties=query.ties, **views,
                         **common)
@@ -513,6 +521,8 @@ class LabelServer:
 
     token: str = ""
     """The secret every request must carry (part of :attr:`url`)."""
+    labeller: str = ""
+    """The labeller id the page is pre-filled with; :attr:`url` carries it when set."""
 
     @property
     def base_url(self) -> str:
@@ -523,8 +533,12 @@ class LabelServer:
 
     @property
     def url(self) -> str:
-        """URL to open: ``http://127.0.0.1:8765/?token=...`` (share it only with labellers)."""
-        return f"{self.base_url}?{urlencode({'token': self.token})}"
+        """URL to open: ``http://127.0.0.1:8765/?token=...`` (share it only with labellers).
+
+        With a :attr:`labeller`, ``&labeller=<id>`` follows, so the page knows who answers.
+        """
+        args = {"token": self.token, **({"labeller": self.labeller} if self.labeller else {})}
+        return f"{self.base_url}?{urlencode(args)}"
 
     def shutdown(self) -> None:
         """Stop serving and wait for the thread (answers already committed are kept)."""
@@ -604,7 +618,8 @@ def serve(
     app.config["LABEL_PORT"] = server.server_port
     thread = threading.Thread(target=server.serve_forever, name="prefenvs-label", daemon=True)
     handle = LabelServer(server=server, thread=thread, store=store, owns_store=owns,
-                         token=app.config["LABEL_TOKEN"])
+                         token=app.config["LABEL_TOKEN"],
+                         labeller=app_kwargs.get("labeller", ""))
     if background:
         thread.start()
         return handle

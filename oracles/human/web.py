@@ -10,6 +10,7 @@ from typing import IO
 from oracles.errors import PrefenvsError
 from oracles.human import app as _app
 from oracles.human.app import LabelServer
+from oracles.human.ids import check_labeller
 from oracles.human.render import Renderer, ensure_media
 from oracles.labels.store import LabelStore, StoredAnswer, UsesLabelStore
 from oracles.protocols import AnswersEveryKind
@@ -53,6 +54,8 @@ class WebTeacher(AnswersEveryKind, UsesLabelStore):
         port: port of that page (default 8765; 0 picks a free one).
         url: where people find the page, for the waiting message when it runs elsewhere; None
             says how to start it.
+        labeller: with ``serve``, the labeller id the page is pre-filled with; the printed
+            URL then ends in ``&labeller=<id>`` ("" lets the person type it on the page).
         session: session recorded with each new query.
         verbose: 0 silent, 1 (default) the waiting messages.
         stream: where messages go (default ``sys.stderr``).
@@ -70,6 +73,7 @@ class WebTeacher(AnswersEveryKind, UsesLabelStore):
         host: str = "127.0.0.1",
         port: int = 8765,
         url: str | None = None,
+        labeller: str = "",
         session: str | None = None,
         verbose: int = 1,
         stream: IO[str] | None = None,
@@ -80,6 +84,8 @@ class WebTeacher(AnswersEveryKind, UsesLabelStore):
             raise ValueError(f"poll_interval must be > 0 seconds, got {poll_interval}")
         if not remind_every > 0:
             raise ValueError(f"remind_every must be > 0 seconds, got {remind_every}")
+        if labeller:
+            check_labeller(labeller)
         self._open_store(store)  # self.store: where queries go and answers come from
         self.timeout = timeout
         self.poll_interval = poll_interval
@@ -91,7 +97,8 @@ class WebTeacher(AnswersEveryKind, UsesLabelStore):
         self.server: LabelServer | None = None
         """The page started by ``serve=True``, else None."""
         if serve:
-            self.server = _app.serve(self.store, host=host, port=port, render=render)
+            self.server = _app.serve(self.store, host=host, port=port, render=render,
+                                     labeller=labeller)
             url = self.server.url
         self.url = url
         """Where the page is, or None when unknown."""

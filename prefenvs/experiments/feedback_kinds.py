@@ -158,7 +158,8 @@ class FeedbackKindsConfig(StrictModel):
     (the printed URL); ``terminal``, a person at this terminal (``labeller``). People answer
     every kind's segment queries as clips; their runs go one at a time (``workers`` 1)."""
     labeller: str = "terminal"
-    """The terminal person's labeller id (recorded as ``human:<labeller>``)."""
+    """The terminal person's labeller id (recorded as ``human:<labeller>``); with ``web``, set
+    it to print the page's URL with ``&labeller=`` (unset, the page asks for an id)."""
     pebble: PebbleSettings = PebbleSettings()
     """PEBBLE's settings; ``max_feedback`` and ``reward_batch`` come from each budget."""
     sac: SacSettings = SacSettings()
@@ -170,7 +171,8 @@ class FeedbackKindsConfig(StrictModel):
 
     @model_validator(mode="after")
     def _check(self) -> FeedbackKindsConfig:
-        if self.answered_by == "terminal":
+        if self.answered_by == "terminal" or (self.answered_by == "web"
+                                              and "labeller" in self.model_fields_set):
             from oracles.human.ids import check_labeller  # the page's rule for labeller ids
 
             check_labeller(self.labeller)
@@ -272,7 +274,7 @@ def _train_one(data: dict[str, Any], task_index: int, kind: str, budget: int, se
             eps_skip=t.eps_skip, eps_equal=t.eps_equal, rng=seed,
             rating_range=None if task.rating_range is None else tuple(task.rating_range))
     store = Path(out_dir) / "labels.sqlite"
-    recorder = _people(config, store, session) or RecordingTeacher(teacher, store,
+    recorder = _people(config, task, store, session) or RecordingTeacher(teacher, store,
                                                                    session=session)
     settings = {**config.pebble.model_dump(), "max_feedback": budget,
                 "reward_batch": budget // config.rounds}
@@ -310,21 +312,38 @@ _PAGES: dict[str, Any] = {}
 time): one page, so its URL and token stay the same from run to run."""
 
 
-def _people(config: FeedbackKindsConfig, store: Path, session: str) -> Any:
+def _clip_renderer(task: FeedbackTaskConfig) -> Any:
+    """The task env's own frames for people's clips, else plots of its named columns."""
+    from prefenvs.envs.segment_views import SegmentRenderer
+
+    try:
+        env = _make_env(task.model_copy(update={
+            "env_kwargs": {**task.env_kwargs, "render_mode": "rgb_array"}}), 0)
+    except TypeError:  # an env without a render_mode argument
+        env = _make_env(task, 0)
+    return SegmentRenderer(env)
+
+
+def _people(config: FeedbackKindsConfig, task: FeedbackTaskConfig, store: Path,
+            session: str) -> Any:
     """The teacher of ``answered_by`` people (their answers land in ``store``), or None."""
     if config.answered_by == "web":
         from oracles.human.web import WebTeacher
 
-        if str(store) not in _PAGES:
-            _PAGES[str(store)] = WebTeacher(store, serve=True, port=0, timeout=None)
+        if str(store) not in _PAGES:  # the URL names the person when `labeller:` is set
+            labeller = config.labeller if "labeller" in config.model_fields_set else ""
+            _PAGES[str(store)] = WebTeacher(store, serve=True, port=0, timeout=None,
+                                            labeller=labeller)
         page = _PAGES[str(store)]
         page.session = session
+        page.render = _clip_renderer(task)
         return page
     if config.answered_by == "terminal":
         from oracles import RecordingTeacher
         from oracles.human.terminal import TerminalTeacher
 
-        return RecordingTeacher(TerminalTeacher(labeller=config.labeller), store,
+        return RecordingTeacher(TerminalTeacher(labeller=config.labeller,
+                                                render=_clip_renderer(task)), store,
                                 session=session)
     return None
 

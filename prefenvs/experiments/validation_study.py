@@ -76,6 +76,9 @@ class ValidationStudyConfig(StrictModel):
     key_points: Literal["ends", "extrema"] = "ends"
     np_margin: float = Field(0.1, ge=0, le=1)
     """How much worse than the mix the non-Pareto option is on every normalized objective."""
+    role_gap: float | None = Field(0.05, ge=0, le=1)
+    """Roles at least this far apart in preference space, so no two options look the same;
+    null: the paper's roles even where two share a point (see :func:`validation_options`)."""
     teacher: Literal["simulated", "web"] = "simulated"
     """``simulated``: the population below; ``web``: people at the labelling page (the run's
     label store, served by the runner)."""
@@ -95,8 +98,34 @@ def _dominated_candidates(front: ParetoFront, rng: np.random.Generator, n: int =
     return w, f
 
 
-def validation_options(front: ParetoFront, np_margin: float = 0.1, seed: int = 0
-                       ) -> dict[str, Option]:
+def _role_points(front: ParetoFront, gap: float | None) -> dict[str, int]:
+    """Front index per role: the best point on each objective and the knee (the paper's).
+
+    A small front can put two roles on one point (the lowest SSE is also the lowest angular
+    error, or the knee is an extreme), and the person then ranks two identical options. With
+    a ``gap``, each role in turn is the best point (its objective's minimum; the knee: closest
+    to the origin) among the points at least ``gap`` away, in preference space, from the
+    points of the roles before it, where any is that far. None keeps the paper's roles as they
+    fall.
+    """
+    best = front.extremes()
+    index = {"min_sse": best["sse"], "min_angular": best["angular"], "min_jerk": best["jerk"],
+             "mix": best["knee"]}
+    if gap is None:
+        return index
+    p = np.asarray(front.preference, dtype=float)
+    score = {"min_sse": front.objectives[:, 0], "min_angular": front.objectives[:, 1],
+             "min_jerk": front.objectives[:, 2], "mix": np.linalg.norm(p, axis=1)}
+    free = np.ones(len(p), dtype=bool)
+    for role in index:
+        if not free[index[role]] and free.any():
+            index[role] = int(np.argmin(np.where(free, score[role], np.inf)))
+        free &= np.linalg.norm(p - p[index[role]], axis=1) >= gap
+    return index
+
+
+def validation_options(front: ParetoFront, np_margin: float = 0.1, seed: int = 0,
+                       role_gap: float | None = 0.05) -> dict[str, Option]:
     """The five reproductions of one task, by role (see :data:`ROLES`).
 
     Args:
@@ -104,15 +133,16 @@ def validation_options(front: ParetoFront, np_margin: float = 0.1, seed: int = 0
         np_margin: the non-Pareto option is worse than the mix by at least this on every
             normalized objective (lowered in steps of 0.02 when no random reproduction is).
         seed: seed of the random weights the non-Pareto option is drawn from.
+        role_gap: smallest preference-space distance between two roles' front points (a
+            departure from the paper, which does not say what to do when two roles fall on
+            one point; see :func:`_role_points`); None takes the paper's roles as they fall.
 
     Returns:
         An :class:`oracles.Option` per role; ``meta`` holds the role and, for front points,
         the front index. Preference coordinates are clipped to the unit cube (only the
         non-Pareto option can leave it).
     """
-    best = front.extremes()
-    index = {"min_sse": best["sse"], "min_angular": best["angular"], "min_jerk": best["jerk"],
-             "mix": best["knee"]}
+    index = _role_points(front, role_gap)
     w, f = _dominated_candidates(front, np.random.default_rng(seed))
     pref = front.normalize(f)
     mix = front.preference[index["mix"]]
@@ -243,7 +273,8 @@ def _ask_rankings(config: ValidationStudyConfig, store: LabelStore, population, 
     rng = np.random.default_rng(config.seed)
     for t, task in enumerate(config.tasks):
         demo, front = _front_for(task, config)
-        options = validation_options(front, config.np_margin, config.seed + t)
+        options = validation_options(front, config.np_margin, config.seed + t,
+                                     config.role_gap)
         if web is not None:
             teachers = [web] * config.n_users
         else:

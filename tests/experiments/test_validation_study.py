@@ -22,8 +22,16 @@ TINY = {"n_evals": 200, "pop_size": 50}
 def test_roles_are_the_extremes_the_knee_and_a_point_the_mix_dominates(small_demo):
     front = pareto_front(small_demo, **TINY)
     opts = validation_options(front, np_margin=0.1)
+    taken = []  # each role is the best point at least role_gap from the roles before it
     for j, role in enumerate(("min_sse", "min_angular", "min_jerk")):
-        assert opts[role].objectives[j] == front.objectives[:, j].min()
+        far = np.ones(len(front.preference), bool)
+        for i in taken:
+            far &= np.linalg.norm(front.preference - front.preference[i], axis=1) >= 0.05
+        assert opts[role].objectives[j] == front.objectives[far, j].min()
+        taken.append(opts[role].meta["front_index"])
+    paper = validation_options(front, np_margin=0.1, role_gap=None)
+    for j, role in enumerate(("min_sse", "min_angular", "min_jerk")):
+        assert paper[role].objectives[j] == front.objectives[:, j].min()
     knee = np.argmin(np.linalg.norm(front.preference, axis=1))
     np.testing.assert_array_equal(opts["mix"].objectives, front.objectives[knee])
     np_raw = front.normalize(opts["non_pareto"].objectives)
@@ -73,3 +81,21 @@ def test_study_runs_and_its_labels_give_the_same_ranks(tmp_path):
     again = run_validation_study(config.model_copy(update={"labels": str(out / "labels.sqlite")}),
                                  tmp_path / "again", verbose=0)
     assert (again / "ranks.csv").read_text().count("\n") == 5
+
+
+def test_roles_on_one_front_point_are_shown_as_different_options(small_demo):
+    """On this small front the lowest SSE is also the lowest angular error (bars 0/0/1)."""
+    from oracles.human.render import equal_options
+
+    front = pareto_front(small_demo, **TINY)
+    best = front.extremes()
+    assert best["sse"] == best["angular"]  # the case: the paper's roles share a point
+    paper = validation_query(validation_options(front, role_gap=None), np.arange(5), "reach",
+                             small_demo)
+    assert equal_options(paper) == [(0, 1)]
+    opts = validation_options(front)
+    points = np.array([front.preference[opts[r].meta["front_index"]]
+                       for r in ("min_sse", "min_angular", "min_jerk", "mix")])
+    gaps = np.linalg.norm(points[:, None] - points[None], axis=-1)[np.triu_indices(4, 1)]
+    assert gaps.min() >= 0.05
+    assert equal_options(validation_query(opts, np.arange(5), "reach", small_demo)) == []

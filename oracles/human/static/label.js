@@ -37,7 +37,7 @@ let busy = false;
 async function submitAnswer(answer) {
   if (busy) return;
   if (!labeller()) {
-    setStatus("Enter your labeller id first (top right).", true);
+    setStatus("Type your labeller id first, in the box \u201cYour labeller id\u201d at the top right.", true);
     labellerBox().focus();
     return;
   }
@@ -94,5 +94,8 @@ document.addEventListener("DOMContentLoaded", () => {
   const fromUrl = new URLSearchParams(window.location.search).get("labeller");
   // a ?labeller= link names the person for the whole session, not only its first page
   if (fromUrl) { box.value = fromUrl; localStorage.setItem("prefenvs-labeller", fromUrl.trim()); }
-  box.addEventListener("input", () => localStorage.setItem("prefenvs-labeller", labeller()));
+  // say plainly where the id goes while there is none (a URL without &labeller=)
+  const hint = () => { document.getElementById("labeller-hint").hidden = Boolean(labeller()); };
+  box.addEventListener("input", () => { localStorage.setItem("prefenvs-labeller", labeller()); hint(); });
+  hint();
 });

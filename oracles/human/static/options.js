@@ -1,5 +1,6 @@
 // Plotly views of a query's options against the demonstration, shared by the choice and
-// ranking screens. DATA: {dim, options: [[[x, y, z], ...], ...], demonstration: [...] | null}.
+// ranking screens. DATA: {dim, axes: [name, ...], options: [[[x, y, z], ...], ...],
+// demonstration: [...] | null}.
 "use strict";
 
 const OPTION_COLORS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"];
@@ -22,15 +23,24 @@ function optionTraces(DATA, i, bold) {
   return t;
 }
 
-function plotLayout(title) {
-  return {margin: {l: 0, r: 0, t: 24, b: 0}, showlegend: false,
-          title: {text: title, font: {size: 12}}};
+// Axis titles: DATA.axes names the coordinates (with units), e.g. ["x [m]", "y [m]", "z [m]"].
+function plotLayout(DATA, title) {
+  const axes = DATA.axes || ["x", "y", "z"];
+  const axis = (j) => ({title: {text: axes[j] || "", font: {size: 11}}});
+  const layout = {margin: {l: 0, r: 0, t: 24, b: 0}, showlegend: false,
+                  title: {text: title, font: {size: 12}}};
+  // the camera a little farther than plotly's default, so the axis titles fit a small card
+  if (DATA.dim >= 3) layout.scene = {xaxis: axis(0), yaxis: axis(1), zaxis: axis(2),
+                                     camera: {eye: {x: 1.75, y: 1.75, z: 1.3}}};
+  else Object.assign(layout, {xaxis: axis(0), yaxis: axis(1),
+                              margin: {l: 48, r: 4, t: 24, b: 36}});
+  return layout;
 }
 
 // One small plot per option card (#plot0, #plot1, ...).
 function plotOptions(DATA) {
   DATA.options.forEach((_, i) => Plotly.newPlot(`plot${i}`, optionTraces(DATA, i),
-                                                 plotLayout(""), {displayModeBar: false}));
+                                                 plotLayout(DATA, ""), {displayModeBar: false}));
 }
 
 // The large preview (#preview-plot) of option i; marks its card (#option<i>).
@@ -39,7 +49,8 @@ function previewOption(DATA, i) {
   document.getElementById(`option${i}`).classList.add("previewed");
   document.getElementById("preview-title").textContent = `Preview: option ${i + 1}`;
   Plotly.react("preview-plot", optionTraces(DATA, i),
-               plotLayout(`option ${i + 1} against the demonstration`), {displayModeBar: false});
+               plotLayout(DATA, `option ${i + 1} against the demonstration`),
+               {displayModeBar: false});
 }
 
 // A choice or ranking of segments: mark option i's card (#option<i>) and replay its clip.

@@ -326,3 +326,47 @@ def test_segment_rating_choice_and_ranking_are_watched_and_answered(browser, tmp
     assert [a.answer for a in answers] == [RatingAnswer(2), ChoiceAnswer(2),
                                            RankingAnswer(tiers=[[3], [0], [2], [1]])]
     assert {a.teacher for a in answers} == {"human:dana"}
+
+
+def test_ranking_page_shows_options_above_the_fold_and_where_the_id_goes(browser, tmp_path):
+    """At 1400x960 a person sees the first options at once, and a page without an id says
+    where to type it; the 3-D plots name their axes."""
+    from oracles import Option, Ranking
+    from oracles.human.app import serve
+
+    base = session()[0]
+    twin = Option(base.options[0].trajectory.copy(), base.options[0].objectives.copy(),
+                  preference=base.options[0].preference)
+    query = Ranking(options=(*base.options, twin, base.options[2]), complete=True, ties=True,
+                    context=base.context)
+    server = serve(tmp_path / "labels.sqlite", port=0)
+    browser.execute_cdp_cmd("Emulation.setDeviceMetricsOverride", {
+        "width": 1400, "height": 960, "deviceScaleFactor": 1, "mobile": False})
+    try:
+        server.store.add_query(query)
+        browser.get(server.url)
+        browser.execute_script("localStorage.removeItem('prefenvs-labeller')")
+        browser.get(server.url)  # no &labeller=: the page asks for one
+        _wait_page(browser, "ranking", None)
+        WebDriverWait(browser, 30, poll_frequency=0.1).until(
+            lambda d: d.execute_script("return !!document.getElementById('plot0')._fullLayout"))
+        hint = browser.find_element(By.ID, "labeller-hint")
+        assert hint.is_displayed() and "top right" in hint.text
+        _screenshot(browser, tmp_path, "ranking-first-view")
+        height = browser.execute_script("return window.innerHeight")
+        assert height == 960
+        bottom = browser.execute_script(
+            "return document.getElementById('plot0').getBoundingClientRect().bottom")
+        assert bottom <= height, f"option 1's plot ends at {bottom}px, below the fold"
+        assert browser.find_element(By.ID, "equal-notice").text.startswith(
+            "Options 1 and 4 are the same reproduction")
+        assert browser.execute_script(
+            "const s = document.getElementById('plot0')._fullLayout.scene;"
+            "return [s.xaxis.title.text, s.yaxis.title.text, s.zaxis.title.text]"
+        ) == ["x [m]", "y [m]", "z [m]"]
+        box = browser.find_element(By.ID, "labeller")
+        box.send_keys("erin")
+        assert not hint.is_displayed()
+    finally:
+        browser.execute_cdp_cmd("Emulation.clearDeviceMetricsOverride", {})
+        server.shutdown()
