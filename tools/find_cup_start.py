@@ -1,8 +1,8 @@
 """Find a real catch deliberately, make it robust, then a near-miss start W0 from it; record all.
 
 The ball collides with the cup and with the arm links, hand and post (the bundled model: the
-seed's cup, 2.2 in across and deep, a 1 in ball on a 9 in string). The learners explore as the
-seed's Table I reads: variance 0.01 (sigma0 = 0.1 rad per weight), the decay applied to the
+paper's cup, 2.2 in across and deep, a 1 in ball on a 9 in string). The learners explore as the
+paper's Table I reads: variance 0.01 (sigma0 = 0.1 rad per weight), the decay applied to the
 variance (``decay_on="variance"``); smaller sigma0 are tried only if no start is learnable
 with the paper's, and the recorded ``sigma0`` says which one the studies use.
 

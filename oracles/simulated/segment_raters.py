@@ -39,7 +39,7 @@ class SegmentStarRater:
         rater: a roll-out rater with ``rate(Rating) -> RatingAnswer`` on stars 1-5.
         reward_range: (lowest, highest) reward per step of the task (Pendulum: (-16.2736, 0)).
         near: the rater's "near the cup" cost [m]; None: ``rater.near`` (a HumanStarRater's),
-            else 0.02794 (the seed's cup radius).
+            else 0.02794 (the paper's cup radius).
         hit_shortfall: shortfall at or below which a segment counts as a hit (0.05).
 
     Raises:

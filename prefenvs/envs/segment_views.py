@@ -176,6 +176,7 @@ class SegmentRenderer:
         return np.stack(out)
 
     def __call__(self, query: Query) -> dict[str, np.ndarray]:
+        """Frames (or plots) of the query's clips of this env's width, by clip name."""
         arrays = clips_of(query)
         fits = tuple(name for name in clip_names(query)
                      if np.asarray(arrays[name]).shape[-1] == self.n_obs + self.n_act)

@@ -46,6 +46,7 @@ from oracles.labels.store import LabelStore
 from oracles.protocols import METHODS
 from oracles.simulated.cup_and_ball import TEACHERS, make_teacher
 from prefenvs.experiments.config import MAX_SEED, Seed, StrictModel
+from prefenvs.experiments.plotting import integer_ticks
 from prefenvs.experiments.registry import register_experiment
 from prefenvs.experiments.runs import (
     map_runs,
@@ -55,7 +56,7 @@ from prefenvs.experiments.runs import (
     write_csv,
     write_summary,
 )
-from prefenvs.experiments.stats import rank_sum_test
+from prefenvs.experiments.stats import MIN_N, rank_sum_test, too_small
 
 __all__ = [
     "SensitivityConfig",
@@ -305,9 +306,14 @@ def _table(summary: dict[str, Any], names: list[str]) -> str:
     for key, label in METRICS:
         ca, cb = summary["conditions"][a][key], summary["conditions"][b][key]
         w, u, p = summary["tests"][key]
-        p_text = "-" if not np.isfinite(p) else f"{p:.3g}"
+        n = min(summary["conditions"][a]["runs"], summary["conditions"][b]["runs"])
+        if n < MIN_N:  # no test on so few runs: say so
+            tested = f"{too_small(n, 'runs')} | | "
+        else:
+            tested = (f"{w:.1f} | {u:.1f} | " if np.isfinite(w) else "- | - | ") \
+                + ("-" if not np.isfinite(p) else f"{p:.3g}")
         lines.append(f"| {label} | {ca[0]:.3g} ({ca[1]:.3g}) | {cb[0]:.3g} ({cb[1]:.3g}) | "
-                     f"{w:.1f} | {u:.1f} | {p_text} |")
+                     f"{tested} |")
     return "\n".join(lines)
 
 
@@ -318,6 +324,8 @@ def _figures(rows: list[dict[str, Any]], names: list[str], budget: int, out: Pat
     for ax, (key, label) in zip(axes, (METRICS[0], METRICS[1], METRICS[3]), strict=True):
         ax.boxplot([_values(by[n], key, budget) for n in names], tick_labels=names)
         ax.set_title(label)
+        ax.set_xlabel("condition")
+        ax.set_ylabel(label)
     box = save_figure(fig, out / "boxplots.png")
     fig, ax = plt.subplots(figsize=(6, 3.6))
     for n in names:
@@ -332,8 +340,10 @@ def _figures(rows: list[dict[str, Any]], names: list[str], budget: int, out: Pat
         ax.fill_between(np.arange(1, budget + 1), *np.nanpercentile(curves, [25, 75], axis=0),
                         alpha=0.2)
     ax.set_xlabel("roll-out")
-    ax.set_ylabel("camera cost [m] (median, IQR)")
-    ax.legend()
+    ax.set_ylabel("camera cost [m]")
+    integer_ticks(ax)
+    ax.legend(title=f"median of {min(len(by[n]) for n in names)}-"
+              f"{max(len(by[n]) for n in names)} runs; band = 25-75 %", title_fontsize=8)
     curve = save_figure(fig, out / "learning_curves.png")
     return [box, curve]
 

@@ -52,6 +52,7 @@ from prefenvs.experiments.pebble import (
     ScriptedTeacherConfig,
     run_logger,
 )
+from prefenvs.experiments.plotting import band_note, integer_ticks
 from prefenvs.experiments.registry import register_experiment
 from prefenvs.experiments.runs import (
     map_runs,
@@ -61,7 +62,7 @@ from prefenvs.experiments.runs import (
     write_csv,
     write_summary,
 )
-from prefenvs.experiments.stats import compare_samples, mean_ci
+from prefenvs.experiments.stats import MIN_N, compare_samples, mean_ci, too_small
 
 __all__ = ["FeedbackKindsConfig", "FeedbackTaskConfig", "KindTimes", "KINDS",
            "measured_seconds", "query_seconds", "run_feedback_kinds"]
@@ -487,9 +488,14 @@ def feedback_table(rows: list[dict[str, Any]], config: FeedbackKindsConfig) -> s
                 secs = float(np.mean([r["person_seconds"] for r in mine]))
                 base = [r["normalized_return"] for r in rows if r["task"] == task.env_id
                         and r["kind"] == "comparison" and r["budget"] == budget]
-                p = ("" if kind == "comparison" or not base
-                     else f"{compare_samples(v, base, 'ranksums')[1]:.2f}")
-                ci = f"[{mean - half:.2f}, {mean + half:.2f}]" if np.isfinite(half) else ""
+                if kind == "comparison" or not base:
+                    p = ""
+                elif min(len(v), len(base)) < MIN_N:
+                    p = too_small(min(len(v), len(base)))
+                else:
+                    p = f"{compare_samples(v, base, 'ranksums')[1]:.2f}"
+                ci = f"[{mean - half:.2f}, {mean + half:.2f}]" if np.isfinite(half) \
+                    else f"({too_small(len(v))})"
                 lines.append(f"| {task.env_id} | {kind} | {budget} | {len(v)} | {mean:.2f} "
                              f"{ci} | {secs:.0f} | {3600 * mean / secs if secs else 0:.2f} | "
                              f"{p} |")
@@ -516,12 +522,14 @@ def _figure(rows: list[dict[str, Any]], config: FeedbackKindsConfig, path: Path)
             axes[i, 0].errorbar(b, m, yerr=h, marker="o", capsize=3, label=kind)
             axes[i, 1].errorbar(s / 60, m, yerr=h, marker="o", capsize=3, label=kind)
         axes[i, 0].set_xlabel("queries")
-        axes[i, 1].set_xlabel("modelled person-minutes")
+        integer_ticks(axes[i, 0])
+        axes[i, 1].set_xlabel("modelled person-minutes [min]")
         for ax in axes[i]:
             ax.set_ylabel(f"normalized return\n{task}")
             ax.axhline(1.0, color="grey", lw=0.8, ls="--")
             ax.grid(alpha=0.3)
-        axes[i, 0].legend(fontsize=8)
+        axes[i, 0].legend(fontsize=8, title=band_note(len(config.seeds), what="bars"),
+                          title_fontsize=8)
     save_figure(fig, path, dpi=100)
 
 

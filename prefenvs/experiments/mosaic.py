@@ -17,7 +17,7 @@ objective vector of each episode.
 ``labels.sqlite``, ``metrics.csv`` (long format: task, condition, seed, timestep, labels,
 objective, value; objective ``total`` is the paper's Total, the plain sum of the per-objective
 returns, ``weighted_total`` the hidden-weight sum w·R), ``table.md`` (final evaluation, mean ±
-standard error over seeds), ``learning_curves.png`` (Total, mean ± standard error) and
+95 % CI over seeds), ``learning_curves.png`` (Total, mean and its 95 % CI band) and
 ``summary.md`` (with every MOSAIC run's learned Ω_w in words, Step D).
 """
 
@@ -37,6 +37,7 @@ from prefenvs.experiments.checkpoints import (
 )
 from prefenvs.experiments.config import Seed, StrictModel
 from prefenvs.experiments.pebble import PebbleSettings, SacSettings, run_logger
+from prefenvs.experiments.plotting import band_note, mean_band
 from prefenvs.experiments.registry import register_experiment
 from prefenvs.experiments.runs import (
     map_runs,
@@ -46,7 +47,7 @@ from prefenvs.experiments.runs import (
     write_csv,
     write_summary,
 )
-from prefenvs.experiments.stats import mean_se
+from prefenvs.experiments.stats import mean_ci, with_ci
 
 __all__ = ["MosaicAblationConfig", "TaskConfig", "MultiObjectiveTeacherConfig",
            "run_mosaic_ablation", "CONDITIONS"]
@@ -245,8 +246,9 @@ def _train_one(data: dict[str, Any], task_index: int, condition: str, seed: int,
 
 
 def ablation_table(rows: list[dict[str, Any]], config: MosaicAblationConfig) -> str:
-    """Markdown table of the final evaluation: mean ± standard error over seeds.
+    """Markdown table of the final evaluation: mean ± 95 % CI half-width over seeds.
 
+    No CI below 3 seeds (:func:`~prefenvs.experiments.stats.with_ci`).
     One block per task; rows are conditions, columns the paper's Total (plain sum of the
     per-objective returns), the hidden-weight sum w·R (``weighted_total``) and each objective.
     """
@@ -266,8 +268,8 @@ def ablation_table(rows: list[dict[str, Any]], config: MosaicAblationConfig) -> 
                         and r["condition"] == cond and r["objective"] == name
                         and r["timestep"] == final]
                 if vals:
-                    m, se = mean_se(vals)
-                    cells.append(f"{m:.2f} ± {se:.2f}")
+                    m, half = mean_ci(np.asarray(vals, dtype=float))
+                    cells.append(with_ci(float(m), float(half), len(vals), ".2f"))
                 else:
                     cells.append("–")
             lines.append(f"| {cond} | " + " | ".join(cells) + " |")
@@ -302,6 +304,7 @@ def run_mosaic_ablation(config: MosaicAblationConfig, out_dir: str | Path,
 def _write_curves(rows: list[dict[str, Any]], config: MosaicAblationConfig, path: Path) -> None:
     n = len(config.tasks)
     fig, axes = pyplot().subplots(1, n, figsize=(4.5 * n, 3.8), squeeze=False)
+    counts: list[int] = []
     for ax, task in zip(axes[0], config.tasks, strict=True):
         for cond in config.conditions:
             mine = [r for r in rows if r["task"] == task.env_id and r["condition"] == cond
@@ -309,16 +312,18 @@ def _write_curves(rows: list[dict[str, Any]], config: MosaicAblationConfig, path
             steps = sorted({r["timestep"] for r in mine})
             if not steps:
                 continue
-            points = [mean_se([r["value"] for r in mine if r["timestep"] == s]) for s in steps]
-            m = np.array([s[0] for s in points])
-            se = np.array([s[1] for s in points])
-            ax.plot(steps, m, marker=".", label=cond)
-            ax.fill_between(steps, m - se, m + se, alpha=0.2)
+            seeds = sorted({r["seed"] for r in mine})
+            grid = np.full((len(seeds), len(steps)), np.nan)
+            for r in mine:
+                grid[seeds.index(r["seed"]), steps.index(r["timestep"])] = r["value"]
+            full = np.isfinite(grid).all(axis=0)  # steps every seed reached
+            mean_band(ax, np.array(steps)[full], grid[:, full], cond, marker=".")
+            counts.append(len(seeds))
         ax.set_title(task.env_id, fontsize=9)
         ax.set_xlabel("env steps")
         ax.set_ylabel("Total: sum of objective returns")
         ax.grid(alpha=0.3)
-    axes[0][0].legend(fontsize=8)
+    axes[0][0].legend(fontsize=8, title=band_note(counts or [0]), title_fontsize=8)
     save_figure(fig, path, dpi=100)
 
 
@@ -335,7 +340,7 @@ def _write_summary(config: MosaicAblationConfig, results: list[dict], table: str
         f"every {config.eval_freq} steps; {len(results)} runs in {wall:.0f} s wall time",
         "- Total = the plain sum of the per-objective returns (the paper's); weighted_total = "
         "the hidden-weight sum w·R", "",
-        "## Final evaluation (mean ± standard error over seeds)", "", table,
+        "## Final evaluation (mean ± 95 % CI over seeds)", "", table,
         "## Learned Ω_w and their explanation (Step D), every MOSAIC run", "",
     ]
     for r in results:

@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 
 from prefenvs.elmap.front import ParetoFront
+from prefenvs.experiments.plotting import band_note, integer_ticks, mean_band
 from prefenvs.experiments.runs import pyplot, save_figure
-from prefenvs.experiments.stats import mean_ci
 
 
 def plot_session(front: ParetoFront, records: list, truth: np.ndarray, path: Path,
@@ -44,6 +44,11 @@ def plot_session(front: ParetoFront, records: list, truth: np.ndarray, path: Pat
     ax2.plot(*demo[:, :dims].T, c="k", lw=2.2, label="demonstration")
     for r, y in zip(records, front.reproductions(executed), strict=True):
         ax2.plot(*y[:, :dims].T, lw=1.0, label=f"execution {r.execution}")
+    for name, set_label in zip(("x [m]", "y [m]", "z [m]"),
+                               (ax2.set_xlabel, ax2.set_ylabel,
+                                getattr(ax2, "set_zlabel", None)), strict=True):
+        if set_label is not None:
+            set_label(name)  # elastic-map demonstrations are positions in metres
     ax2.legend(fontsize=7, loc="upper left")
     ax2.set_title("executed reproductions", fontsize=9)
     fig.suptitle(title)
@@ -53,23 +58,26 @@ def plot_session(front: ParetoFront, records: list, truth: np.ndarray, path: Pat
 def plot_recovery(results: dict[tuple, dict[str, dict[str, np.ndarray]]], path: Path) -> Path:
     """Error, error to the nearest front point and regret vs executions (95% CI).
 
-    One row of panels per (user kind, temperature), one line per presenter.
+    One row of panels per (user kind, temperature), one line per presenter: the mean over the
+    simulated users with its 95 % CI band (:func:`~prefenvs.experiments.plotting.mean_band`).
+    Distances are in preference space (each objective min-max normalized over the front, so
+    unitless, the unit cube's diagonal is 1.73).
     """
     keys = [("error", "||estimate - p*||"), ("error_front", "||estimate - nearest front point||"),
             ("regret", "regret of the executed option")]
     cells = list(results)
-    fig, axes = pyplot().subplots(len(cells), 3, figsize=(13, 2.6 * len(cells)), squeeze=False)
+    fig, axes = pyplot().subplots(len(cells), 3, figsize=(13, 2.9 * len(cells)), squeeze=False)
     for row, cell in zip(axes, cells, strict=True):
         kind, temperature = cell
         for ax, (key, label) in zip(row, keys, strict=True):
+            counts = []
             for presenter, res in results[cell].items():
-                mean, half = mean_ci(res[key])
-                x = np.arange(1, len(mean) + 1)
-                ax.plot(x, mean, "-o", ms=3, label=presenter)
-                ax.fill_between(x, mean - half, mean + half, alpha=0.25)
+                x = np.arange(1, res[key].shape[1] + 1)
+                mean_band(ax, x, res[key], presenter, marker="o", ms=3)
+                counts.append(res[key].shape[0])
             ax.set_title(f"{kind}, τ={temperature:g}: {label}", fontsize=8)
-            ax.legend(fontsize=7)
-        row[0].set_ylabel("mean")
-    for ax in axes[-1]:
-        ax.set_xlabel("executions")
+            ax.set_xlabel("executions")
+            ax.set_ylabel("distance in preference space\n(normalized, unitless)", fontsize=8)
+            integer_ticks(ax)
+            ax.legend(fontsize=7, title=band_note(counts, unit="users"), title_fontsize=7)
     return save_figure(fig, Path(path), dpi=90)

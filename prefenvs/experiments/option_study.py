@@ -36,7 +36,7 @@ from prefenvs.experiments.runs import (
     write_csv,
     write_summary,
 )
-from prefenvs.experiments.stats import mean_ci
+from prefenvs.experiments.stats import mean_ci, too_small, with_ci
 
 PresenterName = Literal["paper", "infogain"]
 
@@ -414,7 +414,7 @@ def recovery_table(results: dict[tuple, dict[str, dict[str, np.ndarray]]]) -> li
             stats_ = {k: mean_ci(v) for k, v in res.items()}
             for i in range(res["error"].shape[1]):
                 row = {"user_kind": kind, "temperature": temperature, "presenter": presenter,
-                       "execution": i + 1}
+                       "execution": i + 1, "n": int(res["error"].shape[0])}
                 for k, (m, h) in stats_.items():
                     row[k] = float(m[i])
                     row[f"{k}_ci95"] = float(h[i])
@@ -436,13 +436,21 @@ def executions_to_match(table: list[dict], ours: str, baseline: str = "paper",
     return None
 
 
+def _yes_no(flag: bool | None, rows: list[dict]) -> str:
+    """Yes / no, or why it is untested (None: too few users for a CI)."""
+    if flag is None:
+        return too_small(min(r["n"] for r in rows), "users")
+    return "yes" if flag else "no"
+
+
 def goal_check(table: list[dict], ours: str, baseline: str = "paper",
                metric: str = "error") -> dict:
     """Whether ``ours`` meets issue 14's goal against ``baseline`` in one cell of the table.
 
     The goal: no worse than the baseline at every execution count (mean ``metric`` <= the
     baseline's, or within the two CIs' half-widths: ``tied``), and the baseline's final mean
-    reached within 2 executions.
+    reached within 2 executions. ``never_significantly_worse`` is None when a CI is missing
+    (fewer than :data:`~prefenvs.experiments.stats.MIN_N` users).
     """
     base = {r["execution"]: r for r in table if r["presenter"] == baseline}
     mine = {r["execution"]: r for r in table if r["presenter"] == ours}
@@ -450,7 +458,9 @@ def goal_check(table: list[dict], ours: str, baseline: str = "paper",
     significant = [e for e in worse if mine[e][metric] - base[e][metric]
                    > mine[e][f"{metric}_ci95"] + base[e][f"{metric}_ci95"]]
     k = executions_to_match(table, ours, baseline, metric)
-    return {"never_worse": not worse, "never_significantly_worse": not significant,
+    tested = all(np.isfinite(r[f"{metric}_ci95"]) for r in (*base.values(), *mine.values()))
+    return {"never_worse": not worse,
+            "never_significantly_worse": (not significant) if tested else None,
             "match_at": k, "match_within_2": k is not None and k <= 2}
 
 
@@ -479,7 +489,7 @@ def recovery_markdown(config: RecoveryConfig, table: list[dict], validation: dic
             parts = []
             for p in presenters:
                 r = by[(p, e)]
-                parts += [f"{r[m]:.3f} ± {r[f'{m}_ci95']:.3f}"
+                parts += [with_ci(r[m], r[f"{m}_ci95"], r["n"], ".3f")
                           for m in ("error", "error_front", "regret")]
             lines.append(f"| {kind} | {t:g} | {e} | " + " | ".join(parts) + " |")
     if "paper" in presenters:
@@ -495,7 +505,7 @@ def recovery_markdown(config: RecoveryConfig, table: list[dict], validation: dic
                     g = goal_check(rows, p, "paper", metric)
                     lines.append(f"| {p} | {kind} | {t:g} | {metric} | "
                                  f"{'yes' if g['never_worse'] else 'no'} | "
-                                 f"{'yes' if g['never_significantly_worse'] else 'no'} | "
+                                 f"{_yes_no(g['never_significantly_worse'], rows)} | "
                                  f"{g['match_at'] if g['match_at'] else 'never'} |")
     if validation:
         lines += ["", "## Validation: dominated options", "",

@@ -33,6 +33,7 @@ from prefenvs.experiments.checkpoints import (
     start_or_resume,
 )
 from prefenvs.experiments.config import Seed, StrictModel, check_env_id
+from prefenvs.experiments.plotting import band_note, integer_ticks, mean_band
 from prefenvs.experiments.registry import register_experiment
 from prefenvs.experiments.runs import (
     map_runs,
@@ -383,26 +384,31 @@ def _write_figure(rows: list[dict[str, Any]], path: Path) -> None:
         mine = [r for r in rows if r["learner"] == learner]
         seeds = sorted({r["seed"] for r in mine})
         for ax, key in zip(axes, panels[:-1], strict=False):
+            # seeds evaluated at the same steps: one row per seed, NaN where one is missing
             steps = sorted({r["timestep"] for r in mine})
-            means = [np.nanmean([r[key] for r in mine if r["timestep"] == t]) for t in steps]
-            for seed in seeds:
-                curve = [r for r in mine if r["seed"] == seed]
-                ax.plot([r["timestep"] for r in curve], [r[key] for r in curve],
-                        color=colours[learner], alpha=0.3, lw=0.8)
-            ax.plot(steps, means, color=colours[learner], lw=2,
-                    label=f"{LEARNER_LABELS[learner]}, mean of {len(seeds)}")
+            grid = np.full((len(seeds), len(steps)), np.nan)
+            for r in mine:
+                grid[seeds.index(r["seed"]), steps.index(r["timestep"])] = r[key]
+            for row in grid:
+                ax.plot(steps, row, color=colours[learner], alpha=0.3, lw=0.8)
+            complete = grid[:, np.isfinite(grid).all(axis=0)]
+            mean_band(ax, np.array(steps)[np.isfinite(grid).all(axis=0)], complete,
+                      f"{LEARNER_LABELS[learner]}: {band_note(len(seeds))}",
+                      color=colours[learner], lw=2)
         if learner == "pebble":
             for seed in seeds:
                 curve = [r for r in mine if r["seed"] == seed]
                 axes[-1].plot([r["labeled_feedback"] for r in curve],
                               [r["eval_return"] for r in curve], marker=".",
                               label=f"seed {seed}")
-    names = {"eval_return": "true evaluation return", "success_rate": "success rate"}
+    names = {"eval_return": "true evaluation return (env reward)",
+             "success_rate": "success rate (fraction of episodes)"}
     for ax, key in zip(axes, panels, strict=True):
-        ax.set_xlabel("labels" if key == "labels" else "env steps")
-        ax.set_ylabel(names.get(key, "true evaluation return"))
+        ax.set_xlabel("labels (answered queries)" if key == "labels" else "env steps")
+        ax.set_ylabel(names.get(key, names["eval_return"]))
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
+    integer_ticks(axes[-1])  # a count of labels
     axes[-1].set_title("PEBBLE: return against labels", fontsize=9)
     save_figure(fig, path, dpi=100)
 
@@ -419,9 +425,15 @@ def _write_summary(config: PebbleConfig, results: list[dict], path: Path) -> Non
         f"- reward training in {', '.join(sorted({r['reward_dtype'] for r in results}))} "
         f"(reward_precision `{config.pebble.reward_precision}`)",
         "",
-        "| learner | seed | final eval return | final success rate | labels | queries | "
+    ]
+    # a task without success (no info["success"]) gets no success column
+    has_success = any(np.isfinite(r["rows"][-1].get("success_rate", np.nan))
+                      for r in results if r["rows"])
+    lines += [
+        "| learner | seed | final eval return | " + ("final success rate | " if has_success
+                                                      else "") + "labels | queries | "
         "seconds | steps/s |",
-        "|---|---|---|---|---|---|---|---|",
+        "|---" * (8 if has_success else 7) + "|",
     ]
     finals: dict[str, list[float]] = {}
     for r in results:
@@ -431,8 +443,9 @@ def _write_summary(config: PebbleConfig, results: list[dict], path: Path) -> Non
         learner = r.get("learner", "pebble")
         finals.setdefault(learner, []).append(final)
         lines.append(
-            f"| {learner} | {r['seed']} | {final:.1f} | {success:.2f} | "
-            f"{r['labeled_feedback']} | {r['feedback']} | {r['seconds']:.0f} | "
+            f"| {learner} | {r['seed']} | {final:.1f} | "
+            + (f"{success:.2f} | " if has_success else "")
+            + f"{r['labeled_feedback']} | {r['feedback']} | {r['seconds']:.0f} | "
             f"{config.total_timesteps / max(r['seconds'], 1e-9):.1f} |"
         )
     lines.append("")

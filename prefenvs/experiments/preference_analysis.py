@@ -52,6 +52,7 @@ from prefenvs.experiments.runs import (
     write_csv,
     write_summary,
 )
+from prefenvs.experiments.stats import MIN_N, too_small
 
 OBJECTIVES = ("SSE", "ANG", "SMT")
 
@@ -177,9 +178,9 @@ def plot_selections(sel: Selections, path: Path) -> Path:
     for t in sel.tasks:
         p = np.vstack([v for (_, task), v in sel.points.items() if task == t])
         ax.scatter(*p.T, s=8, label=t)
-    ax.set_xlabel("SSE")
-    ax.set_ylabel("ANG")
-    ax.set_zlabel("SMT")
+    ax.set_xlabel("SSE (normalized)")
+    ax.set_ylabel("ANG (normalized)")
+    ax.set_zlabel("SMT (normalized)")
     ax.legend(fontsize=7)
     for j, name in enumerate(OBJECTIVES):
         a = fig.add_subplot(1, 4, j + 2)
@@ -187,6 +188,8 @@ def plot_selections(sel: Selections, path: Path) -> Path:
             p = np.vstack([v for (_, task), v in sel.points.items() if task == t])
             a.hist(p[:, j], bins=np.linspace(0, 1, 11), alpha=0.5, label=t)
         a.set_title(name, fontsize=9)
+        a.set_xlabel(f"{name} (preference coordinate, 0 = best)", fontsize=8)
+        a.set_ylabel("selections")
     return save_figure(fig, Path(path), dpi=90)
 
 
@@ -210,6 +213,8 @@ def plot_separability(sel: Selections, users: list[str], path: Path) -> Path:
         ax.scatter(*x[y == 0].T, c="green", s=14, label=t0)
         ax.scatter(*x[y == 1].T, c="magenta", s=14, label=t1)
         ax.set_title(u, fontsize=8)
+        ax.set_xlabel("principal component 1 (unitless)", fontsize=7)
+        ax.set_ylabel("principal component 2 (unitless)", fontsize=7)
     axes[0][0].legend(fontsize=7)
     return save_figure(fig, Path(path), dpi=90)
 
@@ -302,7 +307,8 @@ def analysis_markdown(res: dict, title: str) -> list[str]:
               + " | ".join(f"{v:.3f}" for v in res["gap_mean"]) + " |",
               "| max over users | " + " | ".join(f"{v:.3f}" for v in res["gap_max"]) + " |",
               "| paired t-test p (users' means) | "
-              + " | ".join(f"{v:.2g}" for v in res["paired_p"]) + " |",
+              + " | ".join(f"{v:.2g}" if len(d) >= MIN_N else too_small(len(d), "users")
+                           for v in res["paired_p"]) + " |",
               "| users with p < alpha (Welch, own selections) | "
               + " | ".join(str(int(v)) for v in res["users_differing"]) + " |", "",
               f"Users differing on all three: {res['users_differing_all']}; on none: "
@@ -328,7 +334,7 @@ def run_preference_analysis(config: PreferenceAnalysisConfig, out_dir: Path,
             for pop in config.populations:
                 groups[f"{pop.name}: task shift {pop.task_shift}, {pop.user_kind} p*, "
                        f"Luce {pop.temperature:g}"] = simulate_selections(config, pop, store)
-    lines = ["# Preference analysis (seed's Tables 2-3, Figs. 10-11)", "",
+    lines = ["# Preference analysis (the paper's Tables 2-3, Figs. 10-11)", "",
              f"Selections: the executed options, {config.executions} per user and task "
              f"({config.presenter} presenter)." if config.labels is None else "", ""]
     rows = []

@@ -24,8 +24,16 @@ import numpy as np
 
 from oracles.errors import ConfigError
 from prefenvs.experiments.config import read_yaml, validate_config
+from prefenvs.experiments.plotting import band_note, integer_ticks
 from prefenvs.experiments.runs import pyplot, save_figure, write_csv
-from prefenvs.experiments.stats import TEST_NAMES, compare_samples, mean_ci, summarize
+from prefenvs.experiments.stats import (
+    MIN_N,
+    TEST_NAMES,
+    compare_samples,
+    mean_ci,
+    summarize,
+    too_small,
+)
 from prefenvs.experiments.sweep.config import (
     CurvesConfig,
     ReportConfig,
@@ -320,18 +328,25 @@ def _figures(sweep_dir: Path, grid: list[dict], ok: list[dict], metrics: list[st
             ax.scatter(i + np.asarray(jitter), values, s=12, alpha=0.6, zorder=3)
         ax.set_xticks(range(1, len(conditions) + 1), conditions, rotation=20, ha="right",
                       fontsize=8)
+        ax.set_xlabel("condition")
         ax.set_ylabel(metric)
         ax.set_title(f"{metric}: runs per condition (triangle: mean)", fontsize=10)
         paths.append(save_figure(fig, sweep_dir / f"box_{_slug(metric)}.png"))
     for name in dict.fromkeys(c.name for c in curves):
         fig, ax = plt.subplots(figsize=(6, 4))
-        for curve in (c for c in curves if c.name == name):
+        mine = [c for c in curves if c.name == name]
+        for curve in mine:
             (line,) = ax.plot(curve.x, curve.mean, label=f"{curve.condition} (n={curve.n_runs})")
-            ax.fill_between(curve.x, curve.low, curve.high, color=line.get_color(), alpha=0.2)
+            if curve.n_runs >= MIN_N:
+                ax.fill_between(curve.x, curve.low, curve.high, color=line.get_color(),
+                                alpha=0.2)
         ax.set_xlabel(x_label or "step")
         ax.set_ylabel(name)
-        ax.set_title(f"{name}: mean and {confidence:.0%} CI over runs")
-        ax.legend(fontsize=7)
+        if all(np.allclose(c.x, np.round(c.x)) for c in mine):
+            integer_ticks(ax)  # steps, queries, labels: counts
+        ax.set_title(f"{name} over runs", fontsize=10)
+        ax.legend(fontsize=7, title=band_note([c.n_runs for c in mine], confidence),
+                  title_fontsize=7)
         paths.append(save_figure(fig, sweep_dir / f"curve_{_slug(name)}.png"))
     return paths
 
@@ -370,14 +385,17 @@ def write_report(sweep_dir: str | Path, verbose: int = 0) -> SweepReport:
         lines += [f"## {metric}", "", f"| condition | n | mean | SD | {level} |",
                   "|---|---|---|---|---|"]
         lines += [f"| {s.condition} | {s.n} | {_fmt(s.mean)} | {_fmt(s.sd)} | "
-                  f"[{_fmt(s.ci_low)}, {_fmt(s.ci_high)}] |"
+                  + (f"[{_fmt(s.ci_low)}, {_fmt(s.ci_high)}] |" if s.n >= MIN_N
+                     else f"{too_small(s.n)} |")
                   for s in summaries if s.metric == metric]
         lines.append("")
     if tests:
         lines += ["## Tests", "", "| metric | test | factor | a | b | within | n_a | n_b | "
                   "statistic | p |", "|---" * 10 + "|"]
         lines += [f"| {t.metric} | {TEST_NAMES[t.test]} | {t.factor} | {t.a} | {t.b} | "
-                  f"{t.within} | {t.n_a} | {t.n_b} | {_fmt(t.statistic)} | {_fmt(t.pvalue)} |"
+                  f"{t.within} | {t.n_a} | {t.n_b} | "
+                  + (f"{_fmt(t.statistic)} | {_fmt(t.pvalue)} |" if min(t.n_a, t.n_b) >= MIN_N
+                     else f"{too_small(min(t.n_a, t.n_b))} | |")
                   for t in tests]
         lines.append("")
     if failed:

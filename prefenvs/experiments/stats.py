@@ -13,6 +13,7 @@ import numpy as np
 from scipy import stats
 
 __all__ = [
+    "MIN_N",
     "TESTS",
     "TEST_NAMES",
     "compare_samples",
@@ -20,7 +21,14 @@ __all__ = [
     "mean_se",
     "rank_sum_test",
     "summarize",
+    "too_small",
+    "with_ci",
 ]
+
+MIN_N = 3
+"""Fewest samples a confidence interval or a test is computed from (fewer: NaN, and tables say
+the n is too small): with two samples a t interval spans +-12.7 SD and a rank test cannot
+reach p < 0.05 in any direction, so neither tells a reader anything."""
 
 TESTS = {
     "ranksums": lambda a, b, alt: stats.ranksums(a, b, alternative=alt),
@@ -37,7 +45,8 @@ TEST_NAMES = {"ranksums": "Wilcoxon rank-sum", "mannwhitneyu": "Mann-Whitney U",
 def mean_ci(values: np.ndarray, axis: int = 0, level: float = 0.95) -> tuple[np.ndarray, ...]:
     """Mean and the half-width of its Student-t confidence interval along ``axis``.
 
-    The half-width is t_{(1+level)/2, n-1} * sd / sqrt(n) (sd with ddof 1); NaN for n < 2.
+    The half-width is t_{(1+level)/2, n-1} * sd / sqrt(n) (sd with ddof 1); NaN for n <
+    :data:`MIN_N`.
 
     Args:
         values: samples along ``axis`` (any shape).
@@ -50,7 +59,7 @@ def mean_ci(values: np.ndarray, axis: int = 0, level: float = 0.95) -> tuple[np.
     v = np.asarray(values, dtype=np.float64)
     n = v.shape[axis]
     mean = v.mean(axis=axis)
-    if n < 2:
+    if n < MIN_N:
         return mean, np.full_like(mean, np.nan)
     sem = v.std(axis=axis, ddof=1) / np.sqrt(n)
     return mean, sem * stats.t.ppf(0.5 + level / 2, n - 1)
@@ -58,7 +67,7 @@ def mean_ci(values: np.ndarray, axis: int = 0, level: float = 0.95) -> tuple[np.
 
 def summarize(values: Sequence[float], confidence: float = 0.95
               ) -> tuple[int, float, float, float, float]:
-    """``(n, mean, sd, ci_low, ci_high)`` of a sample; SD and CI are NaN below two values.
+    """``(n, mean, sd, ci_low, ci_high)`` of a sample (SD: NaN below 2 values, CI: below 3).
 
     The interval is :func:`mean_ci`'s: mean +- t_{(1+confidence)/2, n-1} * sd / sqrt(n).
     """
@@ -81,14 +90,14 @@ def compare_samples(a: Sequence[float], b: Sequence[float], test: str = "ranksum
                     alternative: str = "two-sided") -> tuple[float, float]:
     """``(statistic, p-value)`` of a named two-sample test (a key of :data:`TESTS`).
 
-    NaN for an empty sample.
+    NaN when either sample has fewer than :data:`MIN_N` values.
 
     Raises:
         ValueError: for an unknown test.
     """
     if test not in TESTS:
         raise ValueError(f"test must be one of {sorted(TESTS)}, got {test!r}")
-    if len(a) == 0 or len(b) == 0:
+    if min(len(a), len(b)) < MIN_N:
         return math.nan, math.nan
     result = TESTS[test](np.asarray(a, float), np.asarray(b, float), alternative)
     return float(result.statistic), float(result.pvalue)
@@ -99,10 +108,24 @@ def rank_sum_test(a: Sequence[float], b: Sequence[float]) -> tuple[float, float,
 
     U and the two-sided p are :func:`scipy.stats.mannwhitneyu`'s; W = U + n_a (n_a + 1) / 2 is
     the rank sum of ``a``. When all values are equal there is nothing to rank:
-    ``(nan, nan, 1.0)``.
+    ``(nan, nan, 1.0)``; with fewer than :data:`MIN_N` values in a sample, all NaN.
     """
     x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if min(x.size, y.size) < MIN_N:
+        return math.nan, math.nan, math.nan
     if np.ptp(np.concatenate([x, y])) == 0:
         return math.nan, math.nan, 1.0
     u, p = compare_samples(x, y, "mannwhitneyu")
     return u + x.size * (x.size + 1) / 2, u, p
+
+
+def too_small(n: int, what: str = "n") -> str:
+    """What a table says instead of a CI or p-value: ``"n = 2 < 3: too few for a CI or test"``."""
+    return f"{what} = {n} < {MIN_N}: too few for a CI or test"
+
+
+def with_ci(mean: float, half: float, n: int, spec: str = ".3g") -> str:
+    """``"0.52 ± 0.07"`` (mean ± CI half-width), or ``"0.52 (n = 2 < 3: no CI)"``."""
+    if n < MIN_N or not math.isfinite(half):
+        return f"{mean:{spec}} (n = {n} < {MIN_N}: no CI)"
+    return f"{mean:{spec}} ± {half:{spec}}"

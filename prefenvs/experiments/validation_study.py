@@ -44,6 +44,7 @@ from prefenvs.experiments.runs import (
     write_csv,
     write_summary,
 )
+from prefenvs.experiments.stats import MIN_N, too_small
 
 ROLES = ("min_sse", "min_angular", "min_jerk", "mix", "non_pareto")
 """The five reproductions of a validation screen."""
@@ -84,6 +85,9 @@ class ValidationStudyConfig(StrictModel):
     label store, served by the runner)."""
     labels: str | None = None
     """A label store of rankings recorded earlier: analyse it instead of asking anyone."""
+    labeller: str = ""
+    """With ``web``: the labeller id the page's printed URL carries (``&labeller=``); "" lets
+    the person type it on the page."""
     n_users: int = Field(10, ge=2, le=100_000)
     """Users per task (the paper had 10 people)."""
     populations: list[PopulationConfig] = [PopulationConfig()]
@@ -286,8 +290,9 @@ def _ask_rankings(config: ValidationStudyConfig, store: LabelStore, population, 
                                      extra={"user": i, "population": getattr(
                                          population, "name", "people")})
             answer = ask(teacher, query)
+            who = web.teacher_id if web is not None else f"user-{i}"  # a person: human:<id>
             rows.append({"population": getattr(population, "name", "people"),
-                         "teacher": f"user-{i}", "task": task.source,
+                         "teacher": who, "task": task.source,
                          **dict(zip(ROLES, ranks_by_role(query, answer).tolist(),
                                     strict=True))})
     return rows
@@ -306,8 +311,8 @@ def run_validation_study(config: ValidationStudyConfig, out_dir: Path, verbose: 
             if config.teacher == "web":
                 from oracles.human.web import WebTeacher
 
-                web = WebTeacher(store, serve=True, timeout=None)
-                groups[f"{config.n_users} people per task at the labelling page"] = (
+                web = WebTeacher(store, serve=True, timeout=None, labeller=config.labeller)
+                groups[f"{config.n_users} rankings per task at the labelling page"] = (
                     _ask_rankings(config, store, None, web))
                 web.close()
             else:
@@ -315,7 +320,7 @@ def run_validation_study(config: ValidationStudyConfig, out_dir: Path, verbose: 
                     groups[f"{config.n_users} simulated users per task, {population.name} "
                            "(p* kind/utility/Luce temperature)"] = _ask_rankings(
                         config, store, population, None)
-    lines: list[str] = ["# Validation study (seed's Fig. 9)", ""]
+    lines: list[str] = ["# Validation study (the paper's Fig. 9)", ""]
     all_rows = []
     for g, (source, rows) in enumerate(groups.items()):
         if not rows:
@@ -323,7 +328,8 @@ def run_validation_study(config: ValidationStudyConfig, out_dir: Path, verbose: 
         all_rows += rows
         ranks = np.array([[r[role] for role in ROLES] for r in rows])
         figure = plot_ranks(ranks, out / f"ranks_{g}.png", title=source)
-        lines += [*validation_markdown(rank_statistics(ranks), source), "",
+        lines += [*validation_markdown(rank_statistics(ranks), source,
+                                       len({r["teacher"] for r in rows})), "",
                   f"![ranks]({figure.name})", ""]
     write_csv(out / "ranks.csv", all_rows)
     write_summary(out / "summary.md", lines)
@@ -332,18 +338,32 @@ def run_validation_study(config: ValidationStudyConfig, out_dir: Path, verbose: 
     return out
 
 
-def validation_markdown(s: dict, source: str) -> list[str]:
-    """Summary lines of :func:`rank_statistics`' output."""
-    lines = [f"## {source}", "", f"{s['n']} rankings of five reproductions.", "",
+def validation_markdown(s: dict, source: str, teachers: int | None = None) -> list[str]:
+    """Summary lines of :func:`rank_statistics`' output.
+
+    ``teachers``: how many distinct teacher ids (for people: labeller ids) gave the rankings;
+    one person who ranked twice is one person. Below :data:`~prefenvs.experiments.stats.MIN_N`
+    rankings no p-value is shown.
+    """
+    who = "" if teachers is None else (
+        f" by {teachers} distinct {'labeller' if source.endswith('page') else 'teacher'} "
+        f"id{'s' if teachers != 1 else ''}")
+    tested = s["n"] >= MIN_N
+    lines = [f"## {source}", "", f"{s['n']} rankings of five reproductions{who}.", "",
              "| role | mean rank | median rank | NP worse than it (Holm p) |",
              "|---|---|---|---|"]
     for j, role in enumerate(ROLES):
         p = s["np_vs"].get(role)
         lines.append(f"| {ROLE_LABELS[role]} | {s['mean'][j]:.2f} | {s['median'][j]:.1f} | "
-                     + ("-" if p is None else f"{p:.2g}") + " |")
-    lines += ["", f"Friedman test across roles: p = {s['friedman_p']:.2g}. NP ranked last in "
-              f"{s['np_last']} of {s['n']} rankings (binomial test against 1/5, one-sided "
-              f"p = {s['np_last_p']:.2g}); the seed: 8 of 10, p < 0.005."]
+                     + ("-" if p is None else f"{p:.2g}" if tested else f"n < {MIN_N}") + " |")
+    last = f"NP ranked last in {s['np_last']} of {s['n']} rankings"
+    if tested:
+        lines += ["", f"Friedman test across roles: p = {s['friedman_p']:.2g}. {last} "
+                  f"(binomial test against 1/5, one-sided p = {s['np_last_p']:.2g}); the "
+                  "paper: 8 of 10, p < 0.005."]
+    else:
+        lines += ["", f"{last}; no tests ({too_small(s['n'], 'rankings')}); the paper: 8 of "
+                  "10, p < 0.005."]
     return lines
 
 

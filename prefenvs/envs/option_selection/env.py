@@ -73,7 +73,7 @@ class OptionSelectionEnv(gym.Env):
     ## Arguments
     demonstration: (n, d) array, a demonstration file path, or ``None`` for the bundled
     generated reaching demonstration. presenter: ``"infogain"`` (default: no worse than the
-    seed's on every kind of simulated user, see ``bench/preference_recovery.py``), ``"paper"``
+    paper's on every kind of simulated user, see ``bench/preference_recovery.py``), ``"paper"``
     (the paper's) or a :class:`prefenvs.envs.option_selection.presenters.Presenter`.
     executions: executions per session (5).
     front_kwargs: keyword arguments of :func:`prefenvs.elmap.pareto_front` (defaults:

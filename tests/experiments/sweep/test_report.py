@@ -129,15 +129,15 @@ def test_learning_curves_mean_and_band(tmp_path):
         x = np.array([0.0, 2.0, 4.0]) if seed == 0 else np.array([0.0, 1.0, 3.0, 5.0])
         return x, 2 * x
 
-    sweep, specs, records = _fake_sweep(tmp_path, {"nsga2": [1.0, 2.0], "nsga3": [3.0, 4.0]},
-                                        curves)
+    sweep, specs, records = _fake_sweep(
+        tmp_path, {"nsga2": [1.0, 2.0, 3.0], "nsga3": [3.0, 4.0, 5.0]}, curves)
     _write(tmp_path, sweep, specs, records)
     report = write_report(tmp_path)
     first, second = report.curves
-    assert first.name == "rollout/ep_rew_mean" and first.n_runs == 2
-    np.testing.assert_allclose(first.mean, 1.5 * np.arange(5.0))
-    half = stats.t.ppf(0.975, 1) * np.std([np.arange(5.0), 2 * np.arange(5.0)], axis=0,
-                                          ddof=1) / math.sqrt(2)
+    assert first.name == "rollout/ep_rew_mean" and first.n_runs == 3
+    np.testing.assert_allclose(first.mean, 2 * np.arange(5.0))
+    ys = [k * np.arange(5.0) for k in (1, 2, 3)]
+    half = stats.t.ppf(0.975, 2) * np.std(ys, axis=0, ddof=1) / math.sqrt(3)
     np.testing.assert_allclose(first.high - first.mean, half)
     assert second.x[0] == 0.0 and second.x[-1] == 4.0  # the range both runs cover
     np.testing.assert_allclose(second.mean, 2 * second.x)
@@ -200,3 +200,16 @@ def test_report_of_an_unfinished_sweep_checks_nothing_yet(tmp_path):
     _write(tmp_path, sweep, specs, [])
     report = write_report(tmp_path)
     assert [s.n for s in report.summaries] == [0, 0]
+
+
+def test_report_gives_no_ci_or_test_below_three_runs(tmp_path):
+    values = {"nsga2": [1.0, 2.0], "nsga3": [2.0, 4.0]}
+    sweep, specs, records = _fake_sweep(tmp_path, values)
+    _write(tmp_path, sweep, specs, records)
+    report = write_report(tmp_path)
+    assert all(math.isnan(s.ci_low) and math.isnan(s.ci_high) for s in report.summaries)
+    assert math.isnan(report.tests[0].pvalue)
+    text = report.markdown.read_text()
+    assert "| optimizer.algorithm=nsga2 | 2 | 1.5 | 0.7071 | n = 2 < 3: too few for a CI or " \
+        "test |" in text
+    assert "| 2 | 2 | n = 2 < 3: too few for a CI or test | |" in text
