@@ -25,6 +25,7 @@ on one y-scale (:func:`oracles.human.render.plot_clips`).
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Callable
 from typing import Any
 
@@ -153,6 +154,13 @@ class SegmentRenderer:
         self.n_act = _flat_size(env.action_space)
         if self.setter is not None:
             env.reset(seed=0)
+            try:  # e.g. MuJoCo without an OpenGL back end (MUJOCO_GL=egl) cannot draw
+                env.render()
+            except Exception as exc:  # noqa: BLE001 - any back-end failure: plots instead
+                warnings.warn(f"{_id_name(env) or type(env.unwrapped).__name__} cannot render "
+                              f"({type(exc).__name__}: {exc}); its clips are line plots",
+                              stacklevel=2)
+                self.setter = None
 
     @property
     def renders(self) -> bool:

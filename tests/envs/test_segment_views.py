@@ -2,6 +2,7 @@
 
 import gymnasium as gym
 import numpy as np
+import pytest
 
 from oracles import Comparison
 from prefenvs.envs.segment_views import SegmentRenderer, segment_dimension_names
@@ -62,3 +63,53 @@ def test_an_env_that_does_not_render_gets_named_plots():
     assert clips["seg0"].shape[0] == 6 and clips["seg0"].shape[-1] == 3
     assert renderer(Comparison(seg[:, :3], seg[:, :3])) == {}  # other width: left to the page
     renderer.close()
+
+
+def test_an_env_whose_rendering_fails_falls_back_to_plots():
+    class Broken(gym.Wrapper):
+        def render(self):
+            raise RuntimeError("no OpenGL context")
+
+    with pytest.warns(UserWarning, match="cannot render .*line plots"):
+        renderer = SegmentRenderer(Broken(gym.make("Pendulum-v1", render_mode="rgb_array")))
+    assert not renderer.renders
+    seg = _pendulum_segment(np.linspace(0, 1, 4))
+    assert renderer(Comparison(seg, seg))["seg0"].shape[0] == 4
+    renderer.close()
+
+
+HOPPER = """
+import gymnasium as gym, numpy as np
+from prefenvs.envs.segment_views import SegmentRenderer
+renderer = SegmentRenderer(gym.make("Hopper-v5", render_mode="rgb_array"))
+assert renderer.renders
+env = gym.make("Hopper-v5", render_mode="rgb_array")
+obs, _ = env.reset(seed=3)
+rows = []
+for _ in range(3):
+    action = env.action_space.sample()
+    rows.append(np.concatenate([obs, action]))
+    obs, *_ = env.step(action)
+frames = renderer.frames(np.array(rows))
+# the same observation set on a fresh env draws the same picture; the hopper moves
+check = gym.make("Hopper-v5", render_mode="rgb_array")
+check.reset(seed=0)
+base = check.unwrapped
+qpos = np.concatenate([[0.0], rows[1][:5]])
+base.set_state(qpos, rows[1][5:11])
+assert np.array_equal(frames[1], check.render())
+assert not np.array_equal(frames[0], frames[2])
+print("ok", frames.shape)
+"""
+
+
+def test_mujoco_locomotion_segments_are_replayed_with_their_frames():
+    """Hopper's observation is qpos[1:], qvel: set with x = 0 and drawn by MuJoCo (EGL)."""
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "MUJOCO_GL": "egl"}
+    done = subprocess.run([sys.executable, "-c", HOPPER], capture_output=True, text=True,
+                          env=env, timeout=300)
+    assert done.returncode == 0 and "ok (3, 480, 480, 3)" in done.stdout, done.stderr[-2000:]

@@ -111,3 +111,59 @@ def test_session_figure_names_the_reproductions_axes(monkeypatch, tmp_path, smal
     reproductions = figs[0].axes[1]
     assert [reproductions.get_xlabel(), reproductions.get_ylabel(),
             reproductions.get_zlabel()] == ["x [m]", "y [m]", "z [m]"]
+
+
+def test_pebble_summary_has_a_success_column_only_with_success(tmp_path):
+    from prefenvs.experiments.pebble import PebbleConfig, _write_summary
+
+    config = PebbleConfig()
+    base = {"seed": 0, "labeled_feedback": 10, "feedback": 10, "seconds": 5.0,
+            "reward_dtype": "float32"}
+
+    def summary(success):
+        row = {"timestep": 100, "eval_return": -500.0, "success_rate": success}
+        _write_summary(config, [{**base, "rows": [row]}], tmp_path / "summary.md")
+        return (tmp_path / "summary.md").read_text()
+
+    without = summary(float("nan"))
+    assert "success" not in without and "nan" not in without
+    assert "| pebble | 0 | -500.0 | 10 | 10 | 5 |" in without
+    with_success = summary(0.75)
+    assert "final success rate" in with_success and "| -500.0 | 0.75 | 10 |" in with_success
+
+
+def test_validation_summary_counts_people_and_tests_only_from_three_rankings():
+    from prefenvs.experiments.validation_study import rank_statistics, validation_markdown
+
+    two = np.array([[1, 2, 3, 4, 5], [2, 1, 3, 4, 5]])
+    text = "\n".join(validation_markdown(rank_statistics(two),
+                                         "2 rankings per task at the labelling page", 1))
+    assert "2 rankings of five reproductions by 1 distinct labeller id." in text
+    assert "p =" not in text and "rankings = 2 < 3: too few for a CI or test" in text
+    assert "the paper: 8 of 10" in text and "seed" not in text
+    many = np.tile(two, (3, 1))
+    text = "\n".join(validation_markdown(rank_statistics(many), "simulated", 6))
+    assert "Friedman test across roles: p =" in text and "by 6 distinct teacher ids" in text
+
+
+def test_people_at_the_page_get_the_printed_labeller_and_the_envs_frames(tmp_path):
+    from prefenvs.experiments import feedback_kinds as fk
+
+    config = fk.FeedbackKindsConfig(tasks=[{"env_id": "Pendulum-v1"}], answered_by="web",
+                                    labeller="ana", workers=1)
+    store = tmp_path / "labels.sqlite"
+    page = fk._people(config, config.tasks[0], store, "s")
+    try:
+        assert page.url.endswith("&labeller=ana")
+        assert page.render.renders and page.render.names[0] == "cos θ"
+    finally:
+        fk._PAGES.pop(str(store)).close()
+    unnamed = fk.FeedbackKindsConfig(tasks=[{"env_id": "Pendulum-v1"}], answered_by="web")
+    page = fk._people(unnamed, unnamed.tasks[0], store, "s")
+    try:
+        assert "labeller=" not in page.url  # the page asks for the id
+    finally:
+        fk._PAGES.pop(str(store)).close()
+    with pytest.raises(ValueError, match="labeller must be"):
+        fk.FeedbackKindsConfig(tasks=[{"env_id": "Pendulum-v1"}], answered_by="web",
+                               labeller="a b")

@@ -58,7 +58,9 @@ eval_episodes: 1
     # 2 conditions x 2 seeds x 2 evaluations x (total + weighted_total + 5 objectives)
     assert len(rows) == 2 * 2 * 2 * 7
     table = (out / "table.md").read_text()
-    assert table.count(" ± ") == 2 * 7 and "weighted_mosaic" in table
+    # two seeds: each cell is the mean without a CI, and says why
+    assert table.count("(n = 2 < 3: no CI)") == 2 * 7 and " ± " not in table
+    assert "weighted_mosaic" in table
     finals = [r for r in rows if r["objective"] == "total" and r["timestep"] == "160"]
     assert len(finals) == 4
     for final in finals:  # Total is the paper's plain sum of the objectives' returns
