@@ -239,6 +239,7 @@ def plot_frames(
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
+    from matplotlib.ticker import MaxNLocator
 
     traj = np.asarray(trajectory, dtype=float)
     if traj.ndim != 2 or traj.shape[0] < 1:
@@ -256,6 +257,7 @@ def plot_frames(
         name = (labels[j] if labels else f"x{j}") if j < 8 else None
         ax.plot(steps, traj[:, j], lw=1.2, label=name)
     ax.set_xlim(0, max(T - 1, 1))
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))  # steps are counted
     if ylim is not None:
         ax.set_ylim(*ylim)
     ax.set_xlabel("time step")
