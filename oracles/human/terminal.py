@@ -202,7 +202,8 @@ class TerminalTeacher:
         for i, opt in enumerate(query.options):
             if shows_segments(query):
                 T, d = opt.trajectory.shape
-                self._write(f"  [{i + 1}] segment of {T} steps x {d} (clip option{i})\n")
+                title = f'"Option {i + 1}"'  # the clip's own title: one numbering
+                self._write(f"  [{i + 1}] segment of {T} steps x {d} (clip titled {title})\n")
             else:
                 values = ", ".join(f"{v:.4g}" for v in opt.objectives)
                 self._write(f"  [{i + 1}] {values}\n")

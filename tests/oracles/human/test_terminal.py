@@ -84,7 +84,7 @@ def test_terminal_asks_segment_ratings_choices_and_rankings(tmp_path):
     assert teacher.choose(pick) == ChoiceAnswer(1)
     assert teacher.rank(order) == RankingAnswer(tiers=[[1], [3], [0], [2]])
     text = out.getvalue()
-    assert "[1] segment of 20 steps x 3 (clip option0)" in text
+    assert '[1] segment of 20 steps x 3 (clip titled "Option 1")' in text  # as its clip says
     assert "the segment you like best" in text and "order 4 segments" in text
     assert "every option" in text  # the incomplete '2 4 1' was explained and asked again
     assert [p.name for p in opened] == ["rollout.webm", "option0.webm", "option1.webm",
