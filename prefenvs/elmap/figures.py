@@ -16,6 +16,18 @@ from prefenvs.elmap.objectives import OBJECTIVE_NAMES  # noqa: E402
 
 _LABELS = {"sse": "spatial SSE", "angular": "angular distance", "jerk": "total jerk",
            "knee": "knee (closest to ideal)"}
+_UNITS = {"sse": "spatial SSE [m²]", "angular": "angular distance (unitless)",
+          "jerk": "total jerk [m²]"}  # squared third differences per sample
+"""Axis titles with units (:mod:`prefenvs.elmap.objectives`: metres for positions)."""
+
+
+def _label_positions(ax, d: int) -> None:
+    """Name a trajectory plot's axes: x, y, z in metres (a 1-D one: node index and x)."""
+    names = ["node index", "x [m]"] if d == 1 else ["x [m]", "y [m]", "z [m]"][:min(d, 3)]
+    for name, set_label in zip(names, (ax.set_xlabel, ax.set_ylabel,
+                                       getattr(ax, "set_zlabel", None)), strict=False):
+        if set_label is not None:
+            set_label(name)
 
 
 def _axes_for(demo: np.ndarray, fig):
@@ -50,6 +62,7 @@ def plot_reproductions(front: ParetoFront, path: str | Path) -> Path:
         _plot_curve(ax, y, lw=1.4, label=f"best {_LABELS[name]}" if name != "knee" else
                     _LABELS[name])
     _mark_key_points(ax, front, front.demo[front.key_points])
+    _label_positions(ax, front.demo.shape[1])
     ax.set_title("Demonstration and Pareto-front reproductions")
     ax.legend(loc="best", fontsize=8)
     return _save(fig, path)
@@ -111,6 +124,7 @@ def plot_generalization(front: ParetoFront, targets: np.ndarray, path: str | Pat
         _plot_curve(ax, moved, color=c, lw=1.6, label=f"{label}, generalized")
     _mark_key_points(ax, front, front.demo[front.key_points])
     _mark_key_points(ax, front, np.asarray(targets, dtype=np.float64), moved=True)
+    _label_positions(ax, front.demo.shape[1])
     ax.set_title("Front weights reused on a new start and end")
     ax.legend(loc="best", fontsize=7)
     return _save(fig, path)
@@ -123,9 +137,9 @@ def plot_front_3d(front: ParetoFront, path: str | Path) -> Path:
     f = front.objectives
     colour = np.linalg.norm(front.preference, axis=1)
     sc = ax.scatter(f[:, 0], f[:, 1], f[:, 2], c=colour, cmap="viridis", s=12)
-    ax.set_xlabel(_LABELS["sse"])
-    ax.set_ylabel(_LABELS["angular"])
-    ax.set_zlabel(_LABELS["jerk"])
+    ax.set_xlabel(_UNITS["sse"])
+    ax.set_ylabel(_UNITS["angular"])
+    ax.set_zlabel(_UNITS["jerk"])
     fig.colorbar(sc, ax=ax, shrink=0.6, label="distance to ideal (preference space)")
     ax.set_title(f"Pareto front ({len(front)} points, {front.algorithm.upper()})")
     return _save(fig, path)
@@ -140,6 +154,7 @@ def plot_parallel_coordinates(front: ParetoFront, path: str | Path) -> Path:
     for row, c in zip(p, colour, strict=True):
         ax.plot(xs, row, color=c, alpha=0.35, lw=0.8)
     ax.set_xticks(xs, [_LABELS[name] for name in OBJECTIVE_NAMES])
+    ax.set_xlabel("objective")
     ax.set_ylim(-0.02, 1.02)
     ax.set_ylabel("normalized objective (lower is better)")
     ax.set_title("Preference space: the front normalized to the unit cube")

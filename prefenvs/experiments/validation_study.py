@@ -244,6 +244,7 @@ def plot_ranks(ranks: np.ndarray, path: Path, title: str = "") -> Path:
                medianprops={"color": "red", "linestyle": "-"},
                meanprops={"color": "blue", "linestyle": "--"})
     ax.set_xticks(range(1, len(ROLES) + 1), [ROLE_LABELS[x] for x in ROLES])
+    ax.set_xlabel("reproduction (its role)")
     ax.set_ylabel("rank (1 = most preferred)")
     ax.set_ylim(5.4, 0.6)
     ax.set_title(title, fontsize=9)

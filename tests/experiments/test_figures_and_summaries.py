@@ -167,3 +167,22 @@ def test_people_at_the_page_get_the_printed_labeller_and_the_envs_frames(tmp_pat
     with pytest.raises(ValueError, match="labeller must be"):
         fk.FeedbackKindsConfig(tasks=[{"env_id": "Pendulum-v1"}], answered_by="web",
                                labeller="a b")
+
+
+def test_front_and_validation_figures_label_every_panel(monkeypatch, tmp_path, small_demo,
+                                                       small_front):
+    from prefenvs.elmap import figures
+    from prefenvs.elmap.front import pareto_front
+    from prefenvs.experiments import validation_study
+
+    figs = []
+    real_save = figures._save
+    monkeypatch.setattr(figures, "_save", lambda fig, path: (figs.append(fig),
+                                                             real_save(fig, path))[1])
+    front = pareto_front(small_demo, **small_front)
+    figures.write_front_figures(front, tmp_path)
+    assert len(figs) >= 3
+    assert [check_labelled(f) for f in figs] == [[]] * len(figs)
+    vfigs = _capture(monkeypatch, validation_study)
+    validation_study.plot_ranks(np.array([[1, 2, 3, 4, 5]] * 3), tmp_path / "ranks.png")
+    assert check_labelled(vfigs[0]) == []
