@@ -4,7 +4,8 @@ The script starts the labelling page on the run's label store and a PEBBLE learn
 Pendulum-v1) whose teacher is a :class:`oracles.human.WebTeacher` on the same store: each
 comparison the learner asks is written into the store and waits there, training paused, until
 someone answers it on the page. Open the printed URL (its ``?token=`` is the page's secret),
-watch the two clips, click left / right / equal; the learner picks the answers up, trains its
+watch the two clips (the pendulum itself, drawn by its ``rgb_array`` rendering), click
+left / right / equal; the learner picks the answers up, trains its
 reward model on them and goes on. Every answer is in ``labels.sqlite`` (teacher
 ``human:<labeller>``) before the learner sees it, so the session can be exported
 (``prefenvs labels export``) and replayed (``examples/replay_labels.py``).
@@ -36,6 +37,7 @@ from agents import PEBBLE
 from oracles import LabelStore
 from oracles.human import WebTeacher, serve
 from oracles.human.app import TOKEN_HEADER
+from prefenvs.envs.segment_views import SegmentRenderer
 
 
 def simulated_person(server, store_path, stop: threading.Event) -> None:
@@ -85,8 +87,10 @@ def main() -> None:
         person = threading.Thread(target=simulated_person, args=(server, store_path, stop),
                                   daemon=True)
         person.start()
+    # the clips are Pendulum's own frames, each observation replayed (SegmentRenderer)
+    frames = SegmentRenderer(gym.make("Pendulum-v1", render_mode="rgb_array"))
     teacher = WebTeacher(store_path, timeout=120 if args.smoke else None, poll_interval=0.05,
-                         url=server.url)
+                         url=server.url, render=frames)
     try:
         model = PEBBLE("MlpPolicy", gym.make("Pendulum-v1"), teacher, seed=0, device="cpu",
                        **settings)
@@ -94,6 +98,7 @@ def main() -> None:
     finally:
         stop.set()
         teacher.close()
+        frames.close()
         server.shutdown()
     with LabelStore(store_path) as store:
         answers = store.answers()
