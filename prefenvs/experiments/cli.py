@@ -114,7 +114,9 @@ def _add_label_commands(sub) -> None:
                        "warns, and only the URL's token keeps the network out)")
     label.add_argument("--port", type=_port, default=8765,
                        help="TCP port in 1..65535, 0 for any free one (8765)")
-    label.add_argument("--labeller", default="", help="labeller id pre-filled on the page")
+    label.add_argument("--labeller", default="",
+                       help="labeller id pre-filled on the page and put into the printed URL "
+                       "(&labeller=); without one the page asks for it")
     labels = sub.add_parser("labels", help="export or import recorded answers (JSON Lines)")
     io_sub = labels.add_subparsers(dest="labels_command", metavar="ACTION", required=True)
     export = io_sub.add_parser("export", help="write a store's answers as JSON Lines")
@@ -163,7 +165,14 @@ def _run_label_command(args: argparse.Namespace) -> int:
 
         from oracles.human import serve
         from oracles.human.app import exposure_warning
+        from oracles.human.ids import check_labeller
 
+        if args.labeller:  # it goes into the printed URL: refuse a bad one before serving
+            try:
+                check_labeller(args.labeller, "--labeller")
+            except ValueError as err:
+                print(f"prefenvs label: error: {err}", file=sys.stderr)
+                return 2
         warning = exposure_warning(args.host)
         if warning is not None:
             print(f"prefenvs label: warning: {warning}", file=sys.stderr, flush=True)

@@ -78,3 +78,31 @@ def test_ranking_page_shows_the_options_before_the_ranking_and_names_3d_axes(tmp
     data = json.loads(re.search(r"const DATA = (\{.*?\});\n", html).group(1))
     assert data["axes"] == ["x [m]", "y [m]", "z [m]"]
     app.config["LABEL_STORE"].close()
+
+
+def test_label_command_refuses_a_bad_labeller_before_serving(tmp_path, capsys):
+    from prefenvs.experiments.cli import main
+
+    store = tmp_path / "labels.sqlite"
+    assert main(["label", "--store", str(store), "--port", "0", "--labeller", "a b"]) == 2
+    err = capsys.readouterr().err
+    assert "--labeller must be 1-64 letters" in err and not store.exists()
+
+
+def test_label_command_prints_the_url_with_the_labeller(tmp_path):
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "prefenvs.experiments.cli", "label", "--store",
+         str(tmp_path / "labels.sqlite"), "--port", "0", "--labeller", "ana"],
+        stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    try:
+        line = proc.stdout.readline()
+    finally:
+        proc.terminate()
+        proc.wait(timeout=30)
+        proc.stdout.close()
+    url = line.split()[2]
+    assert line.startswith("labelling page: http://127.0.0.1:")
+    assert parse_qs(urlsplit(url).query)["labeller"] == ["ana"]
