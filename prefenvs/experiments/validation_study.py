@@ -44,6 +44,7 @@ from prefenvs.experiments.runs import (
     write_csv,
     write_summary,
 )
+from prefenvs.experiments.stats import MIN_N, too_small
 
 ROLES = ("min_sse", "min_angular", "min_jerk", "mix", "non_pareto")
 """The five reproductions of a validation screen."""
@@ -76,11 +77,17 @@ class ValidationStudyConfig(StrictModel):
     key_points: Literal["ends", "extrema"] = "ends"
     np_margin: float = Field(0.1, ge=0, le=1)
     """How much worse than the mix the non-Pareto option is on every normalized objective."""
+    role_gap: float | None = Field(0.05, ge=0, le=1)
+    """Roles at least this far apart in preference space, so no two options look the same;
+    null: the paper's roles even where two share a point (see :func:`validation_options`)."""
     teacher: Literal["simulated", "web"] = "simulated"
     """``simulated``: the population below; ``web``: people at the labelling page (the run's
     label store, served by the runner)."""
     labels: str | None = None
     """A label store of rankings recorded earlier: analyse it instead of asking anyone."""
+    labeller: str = ""
+    """With ``web``: the labeller id the page's printed URL carries (``&labeller=``); "" lets
+    the person type it on the page."""
     n_users: int = Field(10, ge=2, le=100_000)
     """Users per task (the paper had 10 people)."""
     populations: list[PopulationConfig] = [PopulationConfig()]
@@ -95,8 +102,34 @@ def _dominated_candidates(front: ParetoFront, rng: np.random.Generator, n: int =
     return w, f
 
 
-def validation_options(front: ParetoFront, np_margin: float = 0.1, seed: int = 0
-                       ) -> dict[str, Option]:
+def _role_points(front: ParetoFront, gap: float | None) -> dict[str, int]:
+    """Front index per role: the best point on each objective and the knee (the paper's).
+
+    A small front can put two roles on one point (the lowest SSE is also the lowest angular
+    error, or the knee is an extreme), and the person then ranks two identical options. With
+    a ``gap``, each role in turn is the best point (its objective's minimum; the knee: closest
+    to the origin) among the points at least ``gap`` away, in preference space, from the
+    points of the roles before it, where any is that far. None keeps the paper's roles as they
+    fall.
+    """
+    best = front.extremes()
+    index = {"min_sse": best["sse"], "min_angular": best["angular"], "min_jerk": best["jerk"],
+             "mix": best["knee"]}
+    if gap is None:
+        return index
+    p = np.asarray(front.preference, dtype=float)
+    score = {"min_sse": front.objectives[:, 0], "min_angular": front.objectives[:, 1],
+             "min_jerk": front.objectives[:, 2], "mix": np.linalg.norm(p, axis=1)}
+    free = np.ones(len(p), dtype=bool)
+    for role in index:
+        if not free[index[role]] and free.any():
+            index[role] = int(np.argmin(np.where(free, score[role], np.inf)))
+        free &= np.linalg.norm(p - p[index[role]], axis=1) >= gap
+    return index
+
+
+def validation_options(front: ParetoFront, np_margin: float = 0.1, seed: int = 0,
+                       role_gap: float | None = 0.05) -> dict[str, Option]:
     """The five reproductions of one task, by role (see :data:`ROLES`).
 
     Args:
@@ -104,15 +137,16 @@ def validation_options(front: ParetoFront, np_margin: float = 0.1, seed: int = 0
         np_margin: the non-Pareto option is worse than the mix by at least this on every
             normalized objective (lowered in steps of 0.02 when no random reproduction is).
         seed: seed of the random weights the non-Pareto option is drawn from.
+        role_gap: smallest preference-space distance between two roles' front points (a
+            departure from the paper, which does not say what to do when two roles fall on
+            one point; see :func:`_role_points`); None takes the paper's roles as they fall.
 
     Returns:
         An :class:`oracles.Option` per role; ``meta`` holds the role and, for front points,
         the front index. Preference coordinates are clipped to the unit cube (only the
         non-Pareto option can leave it).
     """
-    best = front.extremes()
-    index = {"min_sse": best["sse"], "min_angular": best["angular"], "min_jerk": best["jerk"],
-             "mix": best["knee"]}
+    index = _role_points(front, role_gap)
     w, f = _dominated_candidates(front, np.random.default_rng(seed))
     pref = front.normalize(f)
     mix = front.preference[index["mix"]]
@@ -210,6 +244,7 @@ def plot_ranks(ranks: np.ndarray, path: Path, title: str = "") -> Path:
                medianprops={"color": "red", "linestyle": "-"},
                meanprops={"color": "blue", "linestyle": "--"})
     ax.set_xticks(range(1, len(ROLES) + 1), [ROLE_LABELS[x] for x in ROLES])
+    ax.set_xlabel("reproduction (its role)")
     ax.set_ylabel("rank (1 = most preferred)")
     ax.set_ylim(5.4, 0.6)
     ax.set_title(title, fontsize=9)
@@ -243,7 +278,8 @@ def _ask_rankings(config: ValidationStudyConfig, store: LabelStore, population, 
     rng = np.random.default_rng(config.seed)
     for t, task in enumerate(config.tasks):
         demo, front = _front_for(task, config)
-        options = validation_options(front, config.np_margin, config.seed + t)
+        options = validation_options(front, config.np_margin, config.seed + t,
+                                     config.role_gap)
         if web is not None:
             teachers = [web] * config.n_users
         else:
@@ -255,8 +291,9 @@ def _ask_rankings(config: ValidationStudyConfig, store: LabelStore, population, 
                                      extra={"user": i, "population": getattr(
                                          population, "name", "people")})
             answer = ask(teacher, query)
+            who = web.teacher_id if web is not None else f"user-{i}"  # a person: human:<id>
             rows.append({"population": getattr(population, "name", "people"),
-                         "teacher": f"user-{i}", "task": task.source,
+                         "teacher": who, "task": task.source,
                          **dict(zip(ROLES, ranks_by_role(query, answer).tolist(),
                                     strict=True))})
     return rows
@@ -275,8 +312,8 @@ def run_validation_study(config: ValidationStudyConfig, out_dir: Path, verbose: 
             if config.teacher == "web":
                 from oracles.human.web import WebTeacher
 
-                web = WebTeacher(store, serve=True, timeout=None)
-                groups[f"{config.n_users} people per task at the labelling page"] = (
+                web = WebTeacher(store, serve=True, timeout=None, labeller=config.labeller)
+                groups[f"{config.n_users} rankings per task at the labelling page"] = (
                     _ask_rankings(config, store, None, web))
                 web.close()
             else:
@@ -284,7 +321,7 @@ def run_validation_study(config: ValidationStudyConfig, out_dir: Path, verbose: 
                     groups[f"{config.n_users} simulated users per task, {population.name} "
                            "(p* kind/utility/Luce temperature)"] = _ask_rankings(
                         config, store, population, None)
-    lines: list[str] = ["# Validation study (seed's Fig. 9)", ""]
+    lines: list[str] = ["# Validation study (the paper's Fig. 9)", ""]
     all_rows = []
     for g, (source, rows) in enumerate(groups.items()):
         if not rows:
@@ -292,7 +329,8 @@ def run_validation_study(config: ValidationStudyConfig, out_dir: Path, verbose: 
         all_rows += rows
         ranks = np.array([[r[role] for role in ROLES] for r in rows])
         figure = plot_ranks(ranks, out / f"ranks_{g}.png", title=source)
-        lines += [*validation_markdown(rank_statistics(ranks), source), "",
+        lines += [*validation_markdown(rank_statistics(ranks), source,
+                                       len({r["teacher"] for r in rows})), "",
                   f"![ranks]({figure.name})", ""]
     write_csv(out / "ranks.csv", all_rows)
     write_summary(out / "summary.md", lines)
@@ -301,18 +339,32 @@ def run_validation_study(config: ValidationStudyConfig, out_dir: Path, verbose: 
     return out
 
 
-def validation_markdown(s: dict, source: str) -> list[str]:
-    """Summary lines of :func:`rank_statistics`' output."""
-    lines = [f"## {source}", "", f"{s['n']} rankings of five reproductions.", "",
+def validation_markdown(s: dict, source: str, teachers: int | None = None) -> list[str]:
+    """Summary lines of :func:`rank_statistics`' output.
+
+    ``teachers``: how many distinct teacher ids (for people: labeller ids) gave the rankings;
+    one person who ranked twice is one person. Below :data:`~prefenvs.experiments.stats.MIN_N`
+    rankings no p-value is shown.
+    """
+    who = "" if teachers is None else (
+        f" by {teachers} distinct {'labeller' if source.endswith('page') else 'teacher'} "
+        f"id{'s' if teachers != 1 else ''}")
+    tested = s["n"] >= MIN_N
+    lines = [f"## {source}", "", f"{s['n']} rankings of five reproductions{who}.", "",
              "| role | mean rank | median rank | NP worse than it (Holm p) |",
              "|---|---|---|---|"]
     for j, role in enumerate(ROLES):
         p = s["np_vs"].get(role)
         lines.append(f"| {ROLE_LABELS[role]} | {s['mean'][j]:.2f} | {s['median'][j]:.1f} | "
-                     + ("-" if p is None else f"{p:.2g}") + " |")
-    lines += ["", f"Friedman test across roles: p = {s['friedman_p']:.2g}. NP ranked last in "
-              f"{s['np_last']} of {s['n']} rankings (binomial test against 1/5, one-sided "
-              f"p = {s['np_last_p']:.2g}); the seed: 8 of 10, p < 0.005."]
+                     + ("-" if p is None else f"{p:.2g}" if tested else f"n < {MIN_N}") + " |")
+    last = f"NP ranked last in {s['np_last']} of {s['n']} rankings"
+    if tested:
+        lines += ["", f"Friedman test across roles: p = {s['friedman_p']:.2g}. {last} "
+                  f"(binomial test against 1/5, one-sided p = {s['np_last_p']:.2g}); the "
+                  "paper: 8 of 10, p < 0.005."]
+    else:
+        lines += ["", f"{last}; no tests ({too_small(s['n'], 'rankings')}); the paper: 8 of "
+                  "10, p < 0.005."]
     return lines
 
 
