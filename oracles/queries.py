@@ -21,6 +21,7 @@ bit-exact). :func:`check_answer` tells whether an answer fits its query.
 
 from __future__ import annotations
 
+import math
 import numbers
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
@@ -30,10 +31,12 @@ import numpy as np
 
 from oracles.serialization import (
     canonical_json,
+    check_text,
     content_id,
     decode_array,
     encode_array,
     json_copy,
+    short_repr,
 )
 
 __all__ = [
@@ -131,11 +134,14 @@ def _label(name: str, value: Any) -> float | None:
         raise ValueError(
             f"{name} must be 0.0, 0.5, 1.0 or None, got {value!r} ({type(value).__name__})"
         )
-    mu = float(value)
+    try:
+        mu = float(value)
+    except OverflowError:  # an int beyond the float64 range
+        mu = math.inf
     if mu not in MU_VALUES:
         raise ValueError(
             f"{name} must be 0.0 (first preferred), 0.5 (equal), 1.0 (second) or None "
-            f"(skipped), got {value!r}"
+            f"(skipped), got {short_repr(value)}"
         )
     return mu
 
@@ -503,6 +509,7 @@ class Highlight:
         if isinstance(objective, str):
             if not objective:
                 raise ValueError("Highlight.objective must be a non-empty name or an int >= 0")
+            check_text(objective, "Highlight.objective")
         else:
             objective = _int("Highlight.objective", objective)
             if objective < 0:
@@ -566,6 +573,8 @@ class ComparisonAnswer:
             raise ValueError(
                 f"ComparisonAnswer.text must be a str or None, got {type(self.text).__name__}"
             )
+        if self.text is not None:
+            check_text(self.text, "ComparisonAnswer.text")
         per = self.per_objective
         if per is not None:
             if isinstance(per, (str, bytes)) or not isinstance(per, Iterable):
@@ -667,6 +676,7 @@ class Comparison(_Query):
                     raise ValueError(
                         f"Comparison.features[{i}] must be a non-empty str, got {name!r}"
                     )
+                check_text(name, f"Comparison.features[{i}]")
             if len(set(features)) != len(features):
                 raise ValueError(f"Comparison.features must be unique, got {features}")
             if not features:

@@ -10,9 +10,12 @@ None, lists and dicts; no NaN or infinity. :func:`canonical_json` gives one byte
 from __future__ import annotations
 
 import base64
+import codecs
 import hashlib
 import json
 import math
+import re
+import sys
 from collections.abc import Mapping
 from typing import Any
 
@@ -25,6 +28,8 @@ __all__ = [
     "canonical_json",
     "content_id",
     "strict_loads",
+    "check_text",
+    "replace_lone_surrogates",
     "short_repr",
 ]
 
@@ -110,7 +115,9 @@ def json_copy(value: Any, *, field: str) -> Any:
     """
     if isinstance(value, np.generic):
         value = value.item()
-    if value is None or isinstance(value, (str, bool, int)):
+    if isinstance(value, str):
+        return check_text(value, field)
+    if value is None or isinstance(value, (bool, int)):
         return value
     if isinstance(value, float):
         if not math.isfinite(value):
@@ -124,6 +131,7 @@ def json_copy(value: Any, *, field: str) -> Any:
                     f"{field} must have string keys (JSON), got key {key!r} of type "
                     f"{type(key).__name__}"
                 )
+            check_text(key, f"{field} key")
             out[key] = json_copy(item, field=f"{field}[{key!r}]")
         return out
     if isinstance(value, (list, tuple)):
@@ -144,27 +152,139 @@ def _reject_constant(name: str) -> float:
     raise ValueError(f"{name} is not allowed (only finite numbers)")
 
 
+_FLOAT_MAX_DIGITS = len(str(int(sys.float_info.max)))  # 309
+_NONZERO_MANTISSA = re.compile(r"[1-9]")
+_SURROGATE = re.compile("[\ud800-\udfff]")
+
+
 def _finite_float(text: str) -> float:
     value = float(text)
     if not math.isfinite(value):
         raise ValueError(f"the number {text[:40]} overflows a float64 (it must be finite)")
+    if value == 0.0:
+        mantissa = re.split(r"[eE]", text, maxsplit=1)[0]
+        if _NONZERO_MANTISSA.search(mantissa):
+            raise ValueError(
+                f"the number {text[:40]} underflows a float64 (it would be read as 0.0; write 0 "
+                "or a number of magnitude at least 5e-324)"
+            )
     return value
 
 
-def strict_loads(text: str | bytes) -> Any:
-    """Parse JSON from a file or a request, refusing what plain :func:`json.loads` lets through.
+def _float64_int(text: str) -> int:
+    """An integer JSON number, refused beyond the float64 range (|n| > 1.8e308)."""
+    digits = text.lstrip("-")
+    if len(digits) > _FLOAT_MAX_DIGITS or abs(value := int(text)) > sys.float_info.max:
+        raise ValueError(
+            f"the integer {text[:20]}... ({len(digits)} digits) is out of range: JSON numbers "
+            "here must fit a float64 (magnitude at most 1.8e308)"
+        )
+    return value
 
-    Refused: ``NaN``/``Infinity``, numbers that overflow a float64 (``1e400``), integers
-    longer than Python's digit limit (4300), nesting too deep for the parser, bytes that are
-    not UTF-8.
+
+def _unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in out:
+            raise ValueError(f"duplicate key {short_repr(key)} in an object (each key once)")
+        out[key] = value
+    return out
+
+
+def check_text(text: str, name: str) -> str:
+    r"""Return ``text`` if it is valid Unicode (encodable as UTF-8), else raise ValueError.
+
+    A lone surrogate (``"\ud800"`` in JSON, or the bytes ED A0 80) is not a character: it
+    cannot be written as UTF-8, so a page or a file holding it could not be shown or exported.
+    """
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError as exc:
+        raise ValueError(
+            f"{name} holds a lone surrogate {text[exc.start]!r} at position {exc.start}, "
+            "which is not a Unicode character (text must be valid UTF-8)"
+        ) from None
+    return text
+
+
+def replace_lone_surrogates(value: Any) -> Any:
+    """A copy of parsed JSON with each lone surrogate in a str value replaced by U+FFFD.
+
+    For reading stores written before lone surrogates were refused: their text can then be
+    shown and exported (keys are left as they are).
+    """
+    if isinstance(value, str):
+        return _SURROGATE.sub("\ufffd", value)
+    if isinstance(value, dict):
+        return {k: replace_lone_surrogates(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [replace_lone_surrogates(v) for v in value]
+    return value
+
+
+def _check_strings(value: Any) -> None:
+    """Refuse any str (key or value, at any depth) holding a lone surrogate."""
+    stack = [value]
+    while stack:
+        item = stack.pop()
+        if isinstance(item, str):
+            check_text(item, "a JSON string")
+        elif isinstance(item, dict):
+            for key, sub in item.items():
+                check_text(key, "a JSON key")
+                stack.append(sub)
+        elif isinstance(item, list):
+            stack.extend(item)
+
+
+_UTF_BOMS = (
+    (codecs.BOM_UTF32_LE, "UTF-32"), (codecs.BOM_UTF32_BE, "UTF-32"),
+    (codecs.BOM_UTF8, "UTF-8 with a byte-order mark"),
+    (codecs.BOM_UTF16_LE, "UTF-16"), (codecs.BOM_UTF16_BE, "UTF-16"),
+)
+
+
+def _utf8_text(raw: bytes) -> str:
+    """Decode JSON bytes as UTF-8 only: no BOM, no UTF-16/32, no surrogates (strict)."""
+    for bom, name in _UTF_BOMS:
+        if raw.startswith(bom):
+            raise ValueError(f"the text is {name}; only UTF-8 without a byte-order mark is read")
+    if b"\x00" in raw[:4]:  # JSON text starts with ASCII, so a NUL there is UTF-16 or UTF-32
+        raise ValueError("the text is UTF-16 or UTF-32 (NUL bytes); only UTF-8 is read")
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"the text is not UTF-8: {exc}") from None
+
+
+def strict_loads(text: str | bytes) -> Any:
+    r"""Parse JSON from a file or a request, refusing what plain :func:`json.loads` lets through.
+
+    Refused:
+
+    - text that is not UTF-8 (bytes are decoded strictly: no byte-order mark, no UTF-16 or
+      UTF-32, no encoded surrogates such as ED A0 80), and strings holding a lone surrogate
+      (``"\ud800"``);
+    - an object with a key twice (plain JSON readers keep the last silently);
+    - ``NaN``/``Infinity``, floats that overflow a float64 (``1e400``) or underflow to zero
+      (``1e-400``; subnormals such as ``5e-324`` are kept), integers beyond the float64 range
+      (more than 1.8e308, i.e. over 309 digits);
+    - nesting too deep for the parser.
 
     Raises:
         ValueError: for all of those and malformed JSON (the message says which).
     """
+    if isinstance(text, (bytes, bytearray)):
+        text = _utf8_text(bytes(text))
+    elif text.startswith("\ufeff"):
+        raise ValueError("the text starts with a byte-order mark; only UTF-8 without one is read")
     try:
-        return json.loads(text, parse_constant=_reject_constant, parse_float=_finite_float)
+        value = json.loads(text, parse_constant=_reject_constant, parse_float=_finite_float,
+                           parse_int=_float64_int, object_pairs_hook=_unique_keys)
     except RecursionError:
         raise ValueError("nested too deeply") from None
+    _check_strings(value)
+    return value
 
 
 def short_repr(value: Any, limit: int = 60) -> str:

@@ -1,4 +1,4 @@
-"""The labelling page: a small Flask app that shows the open queries of a label store.
+r"""The labelling page: a small Flask app that shows the open queries of a label store.
 
 One query at a time, oldest first: a :class:`~oracles.queries.Comparison` as two videos with
 left / right / equal / skip and a reason box, a :class:`~oracles.queries.Rating` as a video with
@@ -32,11 +32,18 @@ nothing. The default host 127.0.0.1 keeps the page on this machine; another host
 Answer fields are those of the answer class: ``{"index": 1}`` or ``{"back": true}`` (choice),
 ``{"stars": 4}`` (rating), ``{"mu": 1.0, "text": "...", "per_objective": [...]}``
 (comparison; ``mu`` null skips), ``{"tiers": [[2], [0, 1]]}`` (ranking, best first).
-Status codes: 400 malformed request (not JSON, NaN, numbers too long or too deep, missing
-labeller), 403 wrong token, origin or host, 404 unknown query, 409 already answered, 413
-request too large, 415 not JSON, 422 an answer that does not fit the query (out of range, text
-too long), 503 the store is busy. A rejected request changes nothing, and no message shows the
-store's path.
+Status codes: 400 malformed request (not strict JSON, see below; missing or bad labeller),
+403 wrong token, origin or host, 404 unknown query, 408 body not sent within the read timeout,
+409 already answered, 413 request too large, 415 not JSON, 422 an answer that does not fit
+the query (out of range, text too long), 503 the store is busy or the server is serving its
+maximum of connections. A rejected request changes nothing, and no message shows the store's
+path. Strict JSON (:func:`oracles.serialization.strict_loads`): UTF-8 only (no byte-order mark,
+UTF-16 or UTF-32), no lone surrogates (``"\ud800"`` or the bytes ED A0 80), no key twice in
+an object, no NaN/Infinity, no number that overflows or underflows a float64 (``1e400``,
+``1e-400``) and no integer beyond its range (over 309 digits), no nesting deeper than the
+parser allows. The server (:mod:`oracles.human.serving`) closes a connection silent for
+``read_timeout`` seconds, serves at most ``max_connections`` at once, and logs requests with
+the token redacted.
 """
 
 from __future__ import annotations
@@ -55,12 +62,17 @@ from typing import Any
 from urllib.parse import urlencode, urlsplit
 
 from flask import Flask, Response, abort, jsonify, redirect, render_template, request, send_file
-from werkzeug.exceptions import HTTPException
-from werkzeug.serving import BaseWSGIServer, make_server
+from werkzeug.exceptions import ClientDisconnected, HTTPException
+from werkzeug.serving import BaseWSGIServer
 
 from oracles.errors import LabelStoreError
 from oracles.human.ids import LABELLER_PATTERN, check_labeller, teacher_id
 from oracles.human.render import VIDEO_EXT, Renderer, clip_names, ensure_media
+from oracles.human.serving import (
+    DEFAULT_MAX_CONNECTIONS,
+    DEFAULT_READ_TIMEOUT,
+    make_label_server,
+)
 from oracles.labels.jsonl import MAX_TEXT_CHARS
 from oracles.labels.store import AlreadyAnsweredError, LabelStore, StoredAnswer
 from oracles.queries import (
@@ -436,7 +448,11 @@ def create_app(
     def post_answer(query_id: str) -> Response:
         query = lookup(query_id)
         try:
-            body = strict_loads(request.get_data(cache=False))
+            raw = request.get_data(cache=False)
+        except (OSError, ClientDisconnected) as exc:  # the body stopped coming (read timeout)
+            raise _Rejected(408, "request body not received in time; nothing was saved") from exc
+        try:
+            body = strict_loads(raw)
         except ValueError as exc:  # malformed, NaN, overflow, too long or too deep, not UTF-8
             raise _Rejected(
                 400, f"request body must be JSON, got malformed JSON: {short_repr(str(exc), 200)}"
@@ -561,6 +577,8 @@ def serve(
     port: int = 8765,
     render: Renderer | None = None,
     background: bool = True,
+    read_timeout: float | None = DEFAULT_READ_TIMEOUT,
+    max_connections: int = DEFAULT_MAX_CONNECTIONS,
     **app_kwargs: Any,
 ) -> LabelServer:
     """Serve the labelling page for a label store.
@@ -575,13 +593,17 @@ def serve(
         render: real frames for clips, see :func:`create_app`.
         background: True serves on a daemon thread and returns at once; False serves in this
             thread until interrupted (Ctrl-C) and then returns the stopped server.
+        read_timeout: seconds a connection may stay silent before it is closed (default 10;
+            None: no timeout), see :mod:`oracles.human.serving`.
+        max_connections: connections served at once (default 64); one more gets 503.
         **app_kwargs: passed to :func:`create_app` (``max_text``, ``labeller``, ...).
 
     Returns:
         The :class:`LabelServer` (call :meth:`LabelServer.shutdown` when done).
 
     Raises:
-        ValueError: if ``port`` is not an int in [0, 65535].
+        ValueError: if ``port`` is not an int in [0, 65535], or ``read_timeout`` or
+            ``max_connections`` is out of range.
         OSError: if the port is taken.
     """
     check_port(port)
@@ -592,7 +614,8 @@ def serve(
     store = store if isinstance(store, LabelStore) else LabelStore(store)
     try:
         app = create_app(store, render=render, host=host, **app_kwargs)
-        server = make_server(host, port, app, threaded=True)
+        server = make_label_server(host, port, app, token=app.config["LABEL_TOKEN"],
+                                   read_timeout=read_timeout, max_connections=max_connections)
     except SystemExit:  # werkzeug reports a bind failure by printing it and exiting
         if owns:
             store.close()

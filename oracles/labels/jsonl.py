@@ -13,11 +13,21 @@ answer's position in the exporting store (informational: an import appends in fi
 A file is self-contained, so importing it into an empty store gives a store that replays the
 same session.
 
-An import is all-or-nothing and idempotent: every field of every line is checked first (JSON
-without NaN/Infinity or numbers that overflow, finite ``created``, a reason of at most
-:data:`MAX_TEXT_CHARS` characters, at most :data:`MAX_IMPORT_BYTES` in all), then all answers
-are written in one transaction, and the store's UNIQUE index keeps an answer already there
-(same query, teacher, time and payload) from being stored twice, even by two imports at once.
+Every line must match the JSON Schema shipped with the package (``labels.schema.json``, see
+:mod:`oracles.labels.schema`), which documents the ``query`` and ``answer`` payload of every
+kind.
+
+An import is all-or-nothing and idempotent: every field of every line is checked first
+(strict JSON, see :func:`oracles.serialization.strict_loads`: UTF-8 only, no lone surrogates,
+no duplicate keys, no NaN/Infinity, no number that overflows or underflows a float64; the
+schema; a printable teacher id, :func:`oracles.labels.store.check_teacher`; ``created`` a Unix
+time in [0, :data:`MAX_CREATED`]; a reason of at most :data:`MAX_TEXT_CHARS` characters; at
+most :data:`MAX_IMPORT_BYTES` in all), then all answers are written in one transaction, and the
+store's UNIQUE index keeps an answer already there (same query, teacher, time and payload) from
+being stored twice, even by two imports at once. Two DIFFERENT answers of one teacher to one
+query at one ``created`` contradict each other: the import is refused naming both (the line,
+and the earlier line or stored answer), and the answer stored first is the one kept. A failed
+import into a store that did not exist leaves no file behind.
 """
 
 from __future__ import annotations
@@ -35,7 +45,14 @@ from typing import IO, Any, Literal
 
 from oracles.errors import LabelStoreError
 from oracles.labels.replay import ReplayTeacher
-from oracles.labels.store import AnswerRow, LabelStore
+from oracles.labels.schema import check_line
+from oracles.labels.store import (
+    AnswerRow,
+    ConflictingAnswerError,
+    LabelStore,
+    check_store_parent,
+    check_teacher,
+)
 from oracles.queries import Answer, Query, answer_from_payload, check_answer, query_from_payload
 from oracles.serialization import canonical_json, short_repr, strict_loads
 
@@ -45,6 +62,7 @@ __all__ = [
     "MAX_IMPORT_BYTES",
     "MAX_TEXT_CHARS",
     "MAX_TEACHER_CHARS",
+    "MAX_CREATED",
     "LabelFileError",
     "LabelRecord",
     "export_labels",
@@ -64,6 +82,8 @@ MAX_TEXT_CHARS = 4000
 """Longest reason text an import accepts, in characters (the labelling page's limit too)."""
 MAX_TEACHER_CHARS = 256
 """Longest teacher id an import accepts, in characters."""
+MAX_CREATED = 253_402_300_799
+"""Latest ``created`` an import accepts: 9999-12-31 23:59:59 UTC, in Unix seconds."""
 _MAX_SEQ = 2**63 - 1
 
 _KEYS = frozenset({"format", "version", "seq", "query_id", "teacher", "created", "query", "answer"})
@@ -195,12 +215,23 @@ def _parse(line: str, where: str) -> LabelRecord:
             f"{where}: teacher must be a str of 1 to {MAX_TEACHER_CHARS} characters, "
             f"got {short_repr(teacher)}"
         )
-    if type(created) not in (int, float) or not math.isfinite(created):
+    try:
+        check_teacher(teacher)
+    except ValueError as exc:
+        raise LabelFileError(f"{where}: {exc}") from exc
+    if type(created) not in (int, float) or not (
+        math.isfinite(created) and 0 <= created <= MAX_CREATED
+    ):
         raise LabelFileError(
-            f"{where}: created must be a finite Unix time in seconds, got {short_repr(created)}"
+            f"{where}: created must be a Unix time in seconds in [0, {MAX_CREATED}] (1970 to "
+            f"9999), got {short_repr(created)}"
         )
     if type(obj["query_id"]) is not str:
         raise LabelFileError(f"{where}: query_id must be a str, got {short_repr(obj['query_id'])}")
+    try:
+        check_line(obj)
+    except ValueError as exc:
+        raise LabelFileError(f"{where}: {exc}") from exc
     try:
         query = query_from_payload(obj["query"])
         answer = answer_from_payload(obj["answer"])
@@ -232,8 +263,15 @@ def read_labels(source: str | os.PathLike[str] | IO[str] | Iterable[str]) -> lis
     Raises:
         LabelFileError: naming the first malformed line.
     """
+    return [record for _, record in _numbered(source)[1]]
+
+
+def _numbered(source: str | os.PathLike[str] | IO[str] | Iterable[str]
+              ) -> tuple[str, list[tuple[int, LabelRecord]]]:
+    """The source's name and its records with their line numbers (blank lines skipped)."""
     name, lines = _lines(source)
-    return [_parse(line, f"{name} line {i}") for i, line in enumerate(lines, 1) if line.strip()]
+    return name, [(i, _parse(line, f"{name} line {i}")) for i, line in enumerate(lines, 1)
+                  if line.strip()]
 
 
 def _too_big(name: str) -> LabelFileError:
@@ -303,24 +341,79 @@ def import_labels(
         ``(imported, skipped)`` counts.
 
     Raises:
-        LabelFileError: if a line is malformed (naming the file and line) or the file is over
-            :data:`MAX_IMPORT_BYTES`.
+        LabelFileError: if a line is malformed (naming the file and line), contradicts an
+            earlier line or a stored answer, or the file is over :data:`MAX_IMPORT_BYTES`.
         LabelStoreError: if the store cannot be opened, or with ``on_duplicate="error"`` a
             duplicate is found (:class:`~oracles.labels.store.DuplicateAnswerError`).
     """
     if on_duplicate not in ("skip", "error"):
         raise ValueError(f"on_duplicate must be 'skip' or 'error', got {on_duplicate!r}")
-    records = read_labels(source)
-    owns = not isinstance(store, LabelStore)
-    db = LabelStore(store) if owns else store
+    name, numbered = _numbered(source)
+    rows = [AnswerRow(r.query, r.answer, r.teacher, r.created) for _, r in numbered]
+
+    def write(db: LabelStore) -> tuple[int, int]:
+        try:
+            return db.record_answers(rows, on_duplicate=on_duplicate)
+        except ConflictingAnswerError as exc:
+            line = numbered[exc.index][0]
+            earlier = (f"line {numbered[exc.earlier_index][0]}" if exc.earlier_index is not None
+                       else f"answer seq {exc.seq} already in the store")
+            r = numbered[exc.index][1]
+            raise LabelFileError(
+                f"{name} line {line}: contradicts {earlier}: a different answer of "
+                f"{r.teacher!r} to {r.query.kind} query {r.query.query_id} at the same created="
+                f"{r.created!r}; nothing was imported (the earlier answer is the one kept; "
+                "remove one of the two lines)"
+            ) from exc
+
+    if isinstance(store, LabelStore):
+        return write(store)
+    return _into_path(Path(store), write)
+
+
+def _into_path(path: Path, write: Any) -> tuple[int, int]:
+    """Run ``write`` on the store at ``path``; a store that did not exist appears only on success.
+
+    A new store is built in a hidden temporary file beside ``path`` and hard-linked into place
+    once written (a link, not a rename, never replaces a store another process made meanwhile;
+    then the answers are written into that one), so a failed import creates no empty store,
+    and neither folders for it.
+    """
+    if path.exists():
+        with LabelStore(path) as db:
+            return write(db)
+    check_store_parent(path)
+    made = [p for p in [path.parent, *path.parent.parents] if not p.exists()]
+    tmp = path.with_name(f".{path.name}.import-{os.getpid()}-{os.urandom(4).hex()}")
+    done = False
     try:
-        return db.record_answers(
-            (AnswerRow(r.query, r.answer, r.teacher, r.created) for r in records),
-            on_duplicate=on_duplicate,
-        )
+        with LabelStore(tmp) as db:
+            counts = write(db)
+        try:
+            os.link(tmp, path)
+        except FileExistsError:  # another import created the store meanwhile: join it
+            with LabelStore(path) as db:
+                counts = write(db)
+        except OSError:  # no hard links on this file system
+            if path.exists():
+                with LabelStore(path) as db:
+                    counts = write(db)
+            else:
+                os.replace(tmp, path)
+        done = True
+        return counts
     finally:
-        if owns:
-            db.close()
+        for suffix in ("", "-wal", "-shm", "-journal"):
+            try:
+                Path(f"{tmp}{suffix}").unlink(missing_ok=True)
+            except OSError:  # e.g. the folder could not be made
+                pass
+        if not done:
+            for folder in made:  # innermost first; only the empty folders this import made
+                try:
+                    folder.rmdir()
+                except OSError:
+                    break
 
 
 def replay_from_file(source: str | os.PathLike[str], **kwargs: Any) -> ReplayTeacher:

@@ -71,6 +71,7 @@ class ReplayTeacher(AnswersEveryKind, UsesLabelStore):
         """How queries are matched to answers: "content" or "order"."""
         self._last_seq = 0
         self._asked: dict[str, int] = {}
+        self._given: set[int] = set()
         self.last_answer: StoredAnswer | None = None
         """The stored answer returned last (its ``teacher`` is the original teacher id)."""
 
@@ -92,12 +93,22 @@ class ReplayTeacher(AnswersEveryKind, UsesLabelStore):
         """Start the replay again from the first recorded answer."""
         self._last_seq = 0
         self._asked.clear()
+        self._given.clear()
         self.last_answer = None
 
     @property
     def remaining(self) -> int:
-        """In "order" mode, how many recorded answers are not yet replayed."""
-        return len(self.store.answers(teacher=self.teacher, after=self._last_seq))
+        """How many recorded answers (of :attr:`teacher`, if set) have not been replayed yet.
+
+        It counts down by one with each answer handed out for the first time, in both modes:
+        in "order" mode, the answers after the last one replayed; in "content" mode, the
+        recorded answers no query has received yet (a query asked again after its last
+        recorded answer gets that answer again, which does not count). 0 once every recorded
+        answer was given at least once.
+        """
+        if self.match == "order":
+            return len(self.store.answers(teacher=self.teacher, after=self._last_seq))
+        return self.store.count(teacher=self.teacher) - len(self._given)
 
     def _handle(self, query: Query, expected: type) -> Answer:
         if not isinstance(query, expected):
@@ -114,6 +125,7 @@ class ReplayTeacher(AnswersEveryKind, UsesLabelStore):
             self._asked[qid] = i + 1
             stored = recorded[min(i, len(recorded) - 1)]
             self._check(query, stored)
+            self._given.add(stored.seq)
             self.last_answer = stored
             return stored.answer
         nxt = self.store.answers(teacher=self.teacher, after=self._last_seq, limit=1)

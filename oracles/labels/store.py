@@ -27,6 +27,7 @@ import os
 import sqlite3
 import threading
 import time
+import unicodedata
 import warnings
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
@@ -44,7 +45,7 @@ from oracles.queries import (
     check_answer,
     query_from_payload,
 )
-from oracles.serialization import canonical_json
+from oracles.serialization import canonical_json, replace_lone_surrogates
 
 __all__ = [
     "LabelStore",
@@ -52,7 +53,9 @@ __all__ = [
     "AnswerRow",
     "SCHEMA_VERSION",
     "AlreadyAnsweredError",
+    "ConflictingAnswerError",
     "DuplicateAnswerError",
+    "check_teacher",
 ]
 
 SCHEMA_VERSION = 2
@@ -107,6 +110,51 @@ class AlreadyAnsweredError(LabelStoreError):
 
 class DuplicateAnswerError(LabelStoreError):
     """:meth:`LabelStore.record_answers` with ``on_duplicate="error"`` met a stored answer."""
+
+
+class ConflictingAnswerError(LabelStoreError):
+    """Two different answers of one teacher to one query at one ``created``; nothing written.
+
+    Raised by :meth:`LabelStore.record_answers` for the second of them.
+
+    Attributes: ``index`` (the refused row), ``seq`` (the answer it contradicts) and
+    ``earlier_index`` (that answer's row in the same call, or None if it was stored before).
+    """
+
+    def __init__(self, message: str, *, index: int, seq: int, earlier_index: int | None):
+        super().__init__(message)
+        self.index = index
+        self.seq = seq
+        self.earlier_index = earlier_index
+
+
+_REFUSED_CATEGORIES = {
+    "Cc": "a control character",
+    "Cf": "an invisible formatting character (such as a bidirectional override)",
+    "Cs": "a lone surrogate",
+    "Zl": "a line separator",
+    "Zp": "a paragraph separator",
+}
+
+
+def check_teacher(teacher: object, name: str = "teacher") -> str:
+    """Return ``teacher`` if it is a valid teacher id, else raise ValueError naming the problem.
+
+    A teacher id is a non-empty str without control characters (newline, NUL, ...), invisible
+    formatting characters (the bidirectional overrides U+202A-U+202E and U+2066-U+2069, zero
+    widths), lone surrogates or line/paragraph separators: ids are printed in summaries, logs
+    and the page, where such characters forge lines or reverse text.
+    """
+    if not isinstance(teacher, str) or not teacher:
+        raise ValueError(f"{name} must be a non-empty str (the teacher id), got {teacher!r}")
+    for i, char in enumerate(teacher):
+        what = _REFUSED_CATEGORIES.get(unicodedata.category(char))
+        if what is not None:
+            raise ValueError(
+                f"{name} {teacher[:80]!r} holds {what}, U+{ord(char):04X}, at position {i}; "
+                "teacher ids must be printable text"
+            )
+    return teacher
 
 
 @dataclass(frozen=True)
@@ -182,16 +230,7 @@ class LabelStore:
 
     def _check_path(self, *, create: bool) -> None:
         """Refuse a folder, a missing file (``create=False``) or a parent that is a file."""
-        if self.path.is_dir():
-            raise LabelStoreError(f"label store path {self.path} is a directory, not a file")
-        for parent in self.path.parents:
-            if parent.exists():
-                if not parent.is_dir():
-                    raise LabelStoreError(
-                        f"cannot use label store {self.path}: its parent {parent} is a file, "
-                        "not a folder"
-                    )
-                break
+        check_store_parent(self.path)
         if not create and not self.path.exists():
             raise LabelStoreError(f"no label store at {self.path} (the file does not exist)")
         if create:
@@ -355,7 +394,8 @@ class LabelStore:
     def _decode_answer(self, row: tuple[Any, ...]) -> StoredAnswer:
         seq, qid, teacher, created, payload = row
         try:
-            answer = answer_from_payload(json.loads(payload))
+            # a reason typed before lone surrogates were refused reads with U+FFFD in their place
+            answer = answer_from_payload(replace_lone_surrogates(json.loads(payload)))
         except ValueError as exc:
             raise LabelStoreError(
                 f"label store {self.path}: answer seq {seq} has a malformed payload: {exc}"
@@ -443,8 +483,7 @@ class LabelStore:
             AlreadyAnsweredError: with ``exclusive=True``, if the query already has an answer
                 (nothing is written).
         """
-        if not isinstance(teacher, str) or not teacher:
-            raise ValueError(f"teacher must be a non-empty str (the teacher id), got {teacher!r}")
+        check_teacher(teacher)
         if type(answer) not in ANSWER_TYPES.values():
             raise TypeError(
                 "answer must be a ChoiceAnswer, RatingAnswer, ComparisonAnswer or RankingAnswer, "
@@ -506,11 +545,15 @@ class LabelStore:
     ) -> tuple[int, int]:
         """Append many answers in ONE transaction: all of them, or (on any error) none.
 
-        Every row is checked (types, the answer fitting its query, a finite ``created``)
-        before the transaction starts. A row equal to a stored answer (same query, teacher,
-        ``created`` and answer payload) is a duplicate; the database's UNIQUE index decides
-        it inside the transaction, so two processes importing the same rows at once store
-        them once.
+        Every row is checked (types, the answer fitting its query, a finite ``created``, a
+        printable teacher id, see :func:`check_teacher`) before the transaction starts. A row
+        equal to a stored answer (same query, teacher, ``created`` and answer payload) is a
+        duplicate; the database's UNIQUE index decides it inside the transaction, so two
+        processes importing the same rows at once store them once. A row that gives the same
+        query, teacher and ``created`` a DIFFERENT answer (stored before, or earlier in
+        ``rows``) is a contradiction: one teacher cannot have given two answers at one instant,
+        so :class:`ConflictingAnswerError` is raised and nothing is written; the answer stored
+        first stays the one kept.
 
         Args:
             rows: the answers, in the order they get their ``seq``.
@@ -524,6 +567,8 @@ class LabelStore:
             ValueError: if ``on_duplicate`` is unknown, a teacher id is empty, ``created`` is
                 not finite, or an answer does not fit its query (naming the row).
             DuplicateAnswerError: with ``on_duplicate="error"``, naming the first duplicate.
+            ConflictingAnswerError: naming the first contradicting row and the answer it
+                contradicts.
         """
         if on_duplicate not in ("skip", "error"):
             raise ValueError(f"on_duplicate must be 'skip' or 'error', got {on_duplicate!r}")
@@ -531,8 +576,7 @@ class LabelStore:
         for i, row in enumerate(rows):
             query, answer, teacher, created = row
             self._check_query(query)
-            if not isinstance(teacher, str) or not teacher:
-                raise ValueError(f"rows[{i}].teacher must be a non-empty str, got {teacher!r}")
+            check_teacher(teacher, f"rows[{i}].teacher")
             if isinstance(created, bool) or not (
                 isinstance(created, (int, float)) and math.isfinite(created)
             ):
@@ -545,10 +589,25 @@ class LabelStore:
                 raise ValueError(f"rows[{i}]: {exc}") from exc
             prepared.append((query, canonical_json(query.to_payload()), teacher, float(created),
                              canonical_json(answer.to_payload())))
-        written = 0
+        written, row_of_seq = 0, {}
         with self._write() as conn:
-            for query, query_payload, teacher, created, payload in prepared:
+            for i, (query, query_payload, teacher, created, payload) in enumerate(prepared):
                 self._insert_query(conn, query, None, query_payload)
+                other = conn.execute(
+                    "SELECT seq FROM answers WHERE query_id = ? AND teacher = ? AND created = ? "
+                    "AND payload != ? ORDER BY seq LIMIT 1",
+                    (query.query_id, teacher, created, payload),
+                ).fetchone()
+                if other is not None:
+                    earlier = row_of_seq.get(int(other[0]))
+                    where = (f"rows[{earlier}]" if earlier is not None
+                             else f"stored answer seq {other[0]}")
+                    raise ConflictingAnswerError(
+                        f"rows[{i}] contradicts {where}: two different answers of {teacher!r} "
+                        f"to {query.kind} query {query.query_id} at created={created!r}; "
+                        "nothing was written (the first one stays)",
+                        index=i, seq=int(other[0]), earlier_index=earlier,
+                    )
                 cur = conn.execute(
                     "INSERT INTO answers(query_id, teacher, created, payload) VALUES (?, ?, ?, ?) "
                     "ON CONFLICT(query_id, teacher, created, payload) DO NOTHING",
@@ -556,6 +615,7 @@ class LabelStore:
                 )
                 if cur.rowcount == 1:
                     written += 1
+                    row_of_seq[int(cur.lastrowid)] = i
                 elif on_duplicate == "error":
                     raise DuplicateAnswerError(
                         f"label store {self.path} already holds the answer of {teacher!r} to "
@@ -738,6 +798,19 @@ class LabelStore:
     def __repr__(self) -> str:
         state = "closed" if self._conn is None else "open"
         return f"LabelStore({str(self.path)!r}, {state})"
+
+
+def check_store_parent(path: Path) -> None:
+    """Raise LabelStoreError if ``path`` is a folder or its nearest existing parent is a file."""
+    if path.is_dir():
+        raise LabelStoreError(f"label store path {path} is a directory, not a file")
+    for parent in path.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise LabelStoreError(
+                    f"cannot use label store {path}: its parent {parent} is a file, not a folder"
+                )
+            break
 
 
 class UsesLabelStore:

@@ -192,11 +192,10 @@ def _run_label_command(args: argparse.Namespace) -> int:
         if args.out != "-":
             print(f"wrote {n} answers to {args.out}")
         return 0
-    store = _open_store_for("import", args.store)
-    try:
-        imported, skipped = import_labels(args.file, store)
-    finally:
-        store.close()
+    existed = args.store.exists()  # a failed import creates no store (import_labels)
+    imported, skipped = import_labels(args.file, args.store)
+    if not existed:
+        print(f"created new store at {args.store}", file=sys.stderr, flush=True)
     print(f"imported {imported} answers into {args.store} ({skipped} already there)")
     return 0
 

@@ -63,7 +63,7 @@ def test_a_bad_field_anywhere_rejects_the_whole_file(tmp_path, field, value, mes
 def test_a_reason_over_4000_characters_and_a_file_over_the_limit_are_refused(tmp_path, monkeypatch):
     q = comparison()
     line = LabelRecord(1, "human:a", 1.0, q, ComparisonAnswer(1.0, text="x" * 4001)).to_line()
-    with pytest.raises(LabelFileError, match="at most 4000 characters, got 4001"):
+    with pytest.raises(LabelFileError, match="4001 characters, longer than the limit of 4000"):
         import_labels(io.StringIO(line), tmp_path / "a.sqlite")
     ok = LabelRecord(1, "human:a", 1.0, q, ComparisonAnswer(1.0, text="x" * 4000)).to_line()
     assert import_labels(io.StringIO(ok), tmp_path / "a.sqlite") == (1, 0)

@@ -36,9 +36,11 @@ def test_import_accepts_answers_without_the_optional_fields(tmp_path, answer, ex
 
 
 @pytest.mark.parametrize("answer, message", [
-    ({"kind": "comparison"}, "missing \\['mu'\\]"),
-    ({"kind": "comparison", "mu": 1.0, "reason": "x"}, "unexpected \\['reason'\\]"),
-    ({"kind": "comparison", "mu": 1.0, "highlights": {}}, "'highlights' must be a list"),
+    ({"kind": "comparison"}, "at answer: 'mu' is a required property"),
+    ({"kind": "comparison", "mu": 1.0, "reason": "x"}, "at answer: Additional properties are "
+     "not allowed \\('reason' was unexpected\\)"),
+    ({"kind": "comparison", "mu": 1.0, "highlights": {}},
+     "at answer.highlights: {} is not of type 'array'"),
 ])
 def test_mu_is_required_and_unknown_keys_still_refused(tmp_path, answer, message):
     path = tmp_path / "labels.jsonl"
