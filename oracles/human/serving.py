@@ -79,6 +79,8 @@ class _BoundedServer(ThreadedWSGIServer):
             self._slots.release()
 
     def _refuse(self, request: socket.socket) -> None:
+        self.log("warning", f"refused a connection with 503: {self.max_connections} connections "
+                 "are being served already")
         body = json.dumps({"error": f"the labelling server is serving {self.max_connections} "
                                     "connections already; try again in a moment"}).encode()
         head = ("HTTP/1.1 503 Service Unavailable\r\nContent-Type: application/json\r\n"
