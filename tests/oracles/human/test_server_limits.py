@@ -93,12 +93,16 @@ def test_a_body_that_never_arrives_is_408_and_stores_nothing(store):
     assert len(store) == 0
 
 
+def _connection_threads() -> int:
+    return sum("process_request_thread" in t.name for t in threading.enumerate())
+
+
 def test_connections_beyond_the_bound_get_503_and_threads_stay_bounded(store):
-    before = threading.active_count()
+    before = _connection_threads()
     with serve(store, port=0, read_timeout=5.0, max_connections=4) as server:
         port = server.server.server_port
         slow = [_silent(port) for _ in range(4)]
-        assert _wait(lambda: threading.active_count() >= before + 1 + 4)  # serve thread + 4
+        assert _wait(lambda: _connection_threads() >= before + 4)  # one thread each
         extra = [_silent(port) for _ in range(40)]
         for s in extra:  # each refused at once, with a reason
             s.settimeout(15.0)
@@ -106,7 +110,7 @@ def test_connections_beyond_the_bound_get_503_and_threads_stay_bounded(store):
             assert reply.startswith(b"HTTP/1.1 503"), reply[:100]
             assert b"try again" in reply
             s.close()
-        assert threading.active_count() <= before + 1 + 4  # not one thread per connection
+        assert _connection_threads() <= before + 4  # not one thread per connection
         for s in slow:
             s.close()
         # the slots free up as their threads end; a real request is then served
