@@ -8,19 +8,26 @@ Both search the weights of an episodic environment whose one step is one roll-ou
 observation), and stop at ``stop_hits`` consecutive hits (``info["hit"]``) or after
 ``max_rollouts`` roll-outs.
 
-Exploration follows the paper's Table I read literally: the samples come "from a normal
-distribution with covariance (exploration rate in each entry updated with the decay factor)",
-exploration rate 0.01 for both learners. So the covariance is ``variance * I`` with
-``variance0 = 0.01`` rad^2 (sigma0 = 0.1 rad per weight; the units of the weights are radians of
-joint angle, since every basis peaks at 1) and the decay multiplies the *variance*:
-``variance_k = 0.01 * decay^k`` (``decay_on="variance"``, the default). ``decay_on="sigma"``
-multiplies the standard deviation instead (the earlier reading, a departure kept selectable).
+Exploration: Table I gives an exploration rate of 0.01 for both learners, and the text draws
+samples "from a normal distribution with covariance (exploration rate in each entry updated with
+the decay factor)". That has two readings, both selectable (weights in radians of joint angle,
+since every basis peaks at 1):
+
+- the rate is the standard deviation: sigma0 = 0.01 rad, the decay multiplies the SD
+  (``sigma0=0.01, decay_on="sigma"``, :data:`DEFAULT_SIGMA0` / :data:`DEFAULT_DECAY_ON`, the
+  default). Of the readings it is the one that learns on the bundled cup-and-ball (the variance
+  reading learns nothing there) and the closest to the paper's Study 2 of the settings measured
+  (the exploration table in the README's cup-and-ball section);
+- the rate is the variance: variance0 = 0.01 rad^2 (sigma0 = 0.1 rad,
+  :data:`VARIANCE_READING_SIGMA0`), the decay multiplies the variance,
+  ``variance_k = 0.01 * decay^k`` (``sigma0=0.1, decay_on="variance"``).
 
 - :class:`PIBB`: each batch draws ``batch_size`` (10) samples mean + sigma eps, asks a rating
   of each, turns ratings into costs c = -answer, weights them by
-  w_k = exp(-h (c_k - min c) / (max c - min c)) with h = 10 (equal weights when all costs are
-  equal), takes the weighted average as the new mean and decays (``decay`` = 0.77378 per
-  batch, lambda_1 of Table I). The rating's integer scale is ``scale``: stars (1, 5) from a
+  w_k = exp(-h (c_k - min c) / (max c - min c)) (equal weights when all costs are equal) with
+  h = 10, our choice (the paper gives no h; 10 is the value usual with PI2 and PIBB), takes the
+  weighted average as the new mean and decays (``decay`` = 0.77378 per batch, lambda_1 of
+  Table I). The rating's integer scale is ``scale``: stars (1, 5) from a
   person, or the camera's distance in tenths of a millimetre, negated (a teacher such as
   :class:`oracles.simulated.cup_and_ball.CameraCostRater` on its
   :data:`~oracles.simulated.cup_and_ball.CAMERA_SCALE`): the paper's Study 2 gave PIBB the
@@ -45,8 +52,10 @@ from oracles.protocols import ask
 from oracles.queries import Comparison, Rating
 
 __all__ = [
+    "DEFAULT_DECAY_ON",
+    "DEFAULT_SIGMA0",
     "DecayOn",
-    "PAPER_SIGMA0",
+    "VARIANCE_READING_SIGMA0",
     "PIBB",
     "RandomOptimization",
     "InteractionTimes",
@@ -55,10 +64,15 @@ __all__ = [
 ]
 
 DecayOn = Literal["variance", "sigma"]
-"""What the exploration decay multiplies: the variance (the paper's reading) or the SD."""
-PAPER_SIGMA0 = 0.1
-"""Initial exploration SD [rad]: the square root of Table I's exploration rate 0.01 (a
-variance)."""
+"""What the exploration decay multiplies: the variance or the SD (two readings of the paper)."""
+DEFAULT_SIGMA0 = 0.01
+"""Initial exploration SD [rad]: Table I's exploration rate 0.01 read as a standard deviation
+(the default reading, see the module docstring)."""
+DEFAULT_DECAY_ON: DecayOn = "sigma"
+"""The default reading decays the SD (the rate it reads as the SD)."""
+VARIANCE_READING_SIGMA0 = 0.1
+"""Initial exploration SD [rad] of the other reading: the square root of the rate 0.01 read as a
+variance (with ``decay_on="variance"``)."""
 
 
 @dataclass(frozen=True)
@@ -133,7 +147,7 @@ def pibb_weights(costs: np.ndarray, h: float = 10.0) -> np.ndarray:
 
     Args:
         costs: shape (K,), any finite values (lower is better).
-        h: eliteness (10 in the study).
+        h: eliteness (10, our choice: the paper gives none).
     """
     c = np.asarray(costs, dtype=float)
     if c.ndim != 1 or c.size == 0 or not np.all(np.isfinite(c)):
@@ -231,12 +245,13 @@ class PIBB(_BlackBox):
     Args:
         env: episodic env (one step = one roll-out); its reset observation is the start mean.
         teacher: a :class:`~oracles.protocols.RatingTeacher` (wrap it in a RecordingTeacher).
-        sigma0: initial exploration SD [weight units, rad for cup-and-ball]; 0.1 is the
-            paper's exploration rate 0.01 read as a variance.
+        sigma0: initial exploration SD [weight units, rad for cup-and-ball]; 0.01 (default) is
+            Table I's exploration rate read as an SD, 0.1 the rate read as a variance.
         batch_size: samples per batch (10).
-        h: eliteness of the weights (10).
+        h: eliteness of the weights (10, our choice: the paper gives no h).
         decay: exploration decay per batch (Table I: 0.77378, 0.77378^8 = 0.95^40).
-        decay_on: ``"variance"`` (the paper's reading) or ``"sigma"``.
+        decay_on: ``"sigma"`` (default, with sigma0 0.01) or ``"variance"`` (with sigma0 0.1):
+            the two readings of Table I, see the module docstring.
         scale: the integer scale of the ratings asked (stars (1, 5); a camera teacher answers
             on its own scale, e.g. minus tenths of a millimetre); the cost is -answer.
         max_rollouts: budget (80; more needs ``allow_more_rollouts``).
@@ -249,9 +264,9 @@ class PIBB(_BlackBox):
     """The query kind its teacher must answer (:class:`~oracles.Rating`)."""
 
 
-    def __init__(self, env: Any, teacher: Any, *, sigma0: float = PAPER_SIGMA0,
+    def __init__(self, env: Any, teacher: Any, *, sigma0: float = DEFAULT_SIGMA0,
                  batch_size: int = 10, h: float = 10.0, decay: float = 0.77378,
-                 decay_on: DecayOn = "variance", scale: tuple[int, int] = (1, 5),
+                 decay_on: DecayOn = DEFAULT_DECAY_ON, scale: tuple[int, int] = (1, 5),
                  max_rollouts: int = 80, stop_hits: int = 5,
                  times: InteractionTimes | None = None, seed: int | None = None,
                  allow_more_rollouts: bool = False):
@@ -302,7 +317,7 @@ class RandomOptimization(_BlackBox):
         teacher: a :class:`~oracles.protocols.ComparisonTeacher`.
         sigma0: initial exploration SD [weight units] (the same as PIBB's).
         decay: exploration decay per pair (Table I: 0.95).
-        decay_on: ``"variance"`` (the paper's reading) or ``"sigma"``.
+        decay_on: ``"sigma"`` (default) or ``"variance"``, as for :class:`PIBB`.
         max_rollouts, stop_hits, times, seed: as for :class:`PIBB`.
     """
 
@@ -310,8 +325,8 @@ class RandomOptimization(_BlackBox):
     """The query kind its teacher must answer (:class:`~oracles.Comparison`)."""
 
 
-    def __init__(self, env: Any, teacher: Any, *, sigma0: float = PAPER_SIGMA0,
-                 decay: float = 0.95, decay_on: DecayOn = "variance", max_rollouts: int = 80,
+    def __init__(self, env: Any, teacher: Any, *, sigma0: float = DEFAULT_SIGMA0,
+                 decay: float = 0.95, decay_on: DecayOn = DEFAULT_DECAY_ON, max_rollouts: int = 80,
                  stop_hits: int = 5, times: InteractionTimes | None = None,
                  seed: int | None = None, allow_more_rollouts: bool = False):
         super().__init__(env, teacher, sigma0=sigma0, decay=decay, decay_on=decay_on,

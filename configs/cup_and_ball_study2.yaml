@@ -9,8 +9,8 @@ runs: 30
 seed: 0
 max_rollouts: 80
 stop_hits: 5
-sigma0: null          # null: the exploration recorded with the start (rad; 0.1 is the paper's)
-decay_on: null        # null: the recorded start's (variance: the paper's reading)
+sigma0: null          # null: the recorded start's (rad; 0.01: the rate as an SD, 0.1: as a variance)
+decay_on: null        # null: the recorded start's (sigma: Table I's rate read as an SD)
 workers: null         # null: every core
 # the camera answers at once and replays nothing
 times: {rollout: 10.0, rating: 0.0, comparison: 0.0, replay: 10.0, replays_per_rating: 0.0,

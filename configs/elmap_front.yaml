@@ -7,7 +7,8 @@ demo:
   noise: 0.002              # metres of Gaussian noise on the synthetic demo
   seed: 0
   # gripper: grip           # a file's gripper column / array / field: its open/close events are key points
-key_points: []              # extra constrained indices besides the start, the end and gripper events
+key_point_set: paper       # the paper's: start, end, per-axis extrema, gripper events (ends: start, end, gripper; ours)
+key_points: []              # extra constrained indices besides the named set
 optimizer:
   algorithm: nsga2          # or nsga3
   n_evals: 1000

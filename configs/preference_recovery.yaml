@@ -11,7 +11,7 @@ front:
   pop_size: 100
   seed: 0
 space:
-  key_points: ends          # the paper's start and end (extrema: + per-axis extrema)
+  key_points: paper         # the paper's start, end, per-axis extrema (ends: start and end, ours)
   min_separation: 0.02      # options differ by >= 2 % of the demo's extent (0: whole front)
   min_points: 6
 presenters: [paper, infogain]

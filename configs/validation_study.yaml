@@ -7,7 +7,7 @@ tasks:
   - {source: synthetic:reach, n: 200}
   - {source: synthetic:press, n: 200}
 front: {algorithm: nsga2, n_evals: 1000, pop_size: 100, seed: 0}
-key_points: ends
+key_points: paper       # start, end, per-axis extrema (the paper's; ends: start and end, ours)
 np_margin: 0.1          # NP is worse than the mix by >= 0.1 on every normalized objective
 teacher: simulated
 n_users: 10             # per task (the paper had 10 people)

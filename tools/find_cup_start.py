@@ -210,6 +210,15 @@ def learnability(w0: np.ndarray, sigma0: float, runs: int = 10, decay_on: str = 
 
 def _robust_catch(sim: CupAndBallSim, args: argparse.Namespace) -> tuple | None:
     """Steps 1 and 1b, or the recorded ones with ``--reuse-catch``."""
+    if args.reuse_first_catch:
+        rec = load_start(CATCH_CHECKPOINT if CATCH_CHECKPOINT.exists() else None)
+        catch = rec["first_catch"]
+        robust, robustness, _reached, log = make_robust(sim, catch, args.robust_sigma,
+                                                        args.robust_generations, k=args.robust_k)
+        log.insert(0, "step 1 taken from the recorded first catch (--reuse-first-catch)")
+        np.savez(CATCH_CHECKPOINT, first_catch=catch, catch=robust, robustness=robustness,
+                 log=np.array(log))
+        return catch, robust, robustness, log
     if args.reuse_catch:
         rec = load_start(CATCH_CHECKPOINT if CATCH_CHECKPOINT.exists() else None)
         if "first_catch" not in rec or "robustness" not in rec:
@@ -253,13 +262,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--catches", type=int, default=6,
                    help="first catches found; the most robust one is made robust")
     p.add_argument("--sigma", type=float, default=0.4, help="CMA-ES step size [rad]")
-    p.add_argument("--robust-sigma", type=float, default=0.04,
+    p.add_argument("--robust-sigma", type=float, default=0.01,
                    help="exploration the catch is made robust to [rad]")
-    p.add_argument("--sigma0s", type=float, nargs="+", default=[0.1, 0.05, 0.03, 0.02, 0.01],
+    p.add_argument("--sigma0s", type=float, nargs="+", default=[0.01, 0.005],
                    help="learners' initial exploration SDs [rad], tried in this order, each only "
-                        "if no start qualified with the ones before (0.1: the paper's)")
-    p.add_argument("--decay-on", choices=("variance", "sigma"), default="variance",
-                   help="what the learners' decay multiplies (variance: the paper's reading)")
+                        "if no start qualified with the ones before (0.01: the paper's rate read "
+                        "as an SD; 0.1 with --decay-on variance: read as a variance)")
+    p.add_argument("--decay-on", choices=("variance", "sigma"), default="sigma",
+                   help="what the learners' decay multiplies (sigma: the studies' default)")
     p.add_argument("--candidates", type=int, default=6,
                    help="starts given learning runs per sigma0")
     p.add_argument("--robust-generations", type=int, default=100)
@@ -273,6 +283,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--reuse-catch", action="store_true",
                    help="take steps 1 and 1b from the checkpoint (or start file), redo step 2; "
                         "the recorded start's trials stay in the new file's log and trials")
+    p.add_argument("--reuse-first-catch", action="store_true",
+                   help="take step 1 (the first catch) from the checkpoint, redo steps 1b and 2")
     p.add_argument("--nearest-first", action="store_true",
                    help="try the near misses closest to the catch first (for small sigma0)")
     args = p.parse_args(argv)

@@ -1,17 +1,20 @@
 """Key points: the demonstration nodes that a reproduction must pass through exactly.
 
-The paper constrains "the key points of each task": its tasks are defined by their start
-and end (and a pick-and-place by where the gripper closes and opens), so the default set is
-the start, the end and any gripper events (``"ends"``). The per-axis extrema (``"extrema"``)
-were our earlier default: they pin the reproduction to the demonstration's extent on every
-axis, which also pins most of its shape. Measured on the bundled reaching demonstration, the
-front's largest deviation from the demonstration shrinks from 25 % of the extent (ends) to 11 %
-(extrema), on RAIL PUSHING/1 from 32 % to 6 % (``python bench/option_separation.py``).
+The paper constrains "(i) the start and end points of the demonstrations, (ii) the maximum and
+minimum points in each axis in Cartesian space, and (iii) any point the gripper is opened or
+closed" (Sec. 2.1). That set is the default everywhere (``"paper"``; ``"extrema"`` is an older
+name of it). ``"ends"`` (the start, the end and any gripper events, without the per-axis
+extrema) is our departure, kept selectable: it leaves the reproduction free to leave the
+demonstration's extent, so its fronts vary more. Measured on the bundled reaching
+demonstration, the front's largest deviation from the demonstration is 11 % of the extent with
+the paper's set and 25 % with the ends; on RAIL PUSHING/1 6 % and 32 %
+(``python bench/option_separation.py``).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Literal
 
 import numpy as np
 
@@ -41,28 +44,34 @@ def gripper_events(gripper: np.ndarray, threshold: float | None = None) -> np.nd
     return np.flatnonzero(state[1:] != state[:-1]).astype(np.int64) + 1
 
 
-KEY_POINT_SETS = ("ends", "extrema")
-"""Named key-point sets: the paper's start and end, or also the per-axis extrema."""
+KeyPointSet = Literal["paper", "ends", "extrema"]
+"""A key-point set's name (:data:`KEY_POINT_SETS`)."""
+KEY_POINT_SETS: tuple[str, ...] = ("paper", "ends", "extrema")
+"""Named key-point sets: ``"paper"`` (start, end, per-axis extrema; the default), ``"ends"``
+(start and end only, our departure) and ``"extrema"`` (an older name of ``"paper"``). Gripper
+events are added to each when a gripper signal is given."""
+DEFAULT_KEY_POINTS = "paper"
+"""The default key-point set: the paper's (Sec. 2.1)."""
 
 
 def key_points(
     demo: np.ndarray,
     gripper: np.ndarray | None = None,
     extra: Sequence[int] | np.ndarray | None = None,
-    extrema: bool = False,
+    extrema: bool = True,
 ) -> np.ndarray:
-    """Default key points of a demonstration.
+    """Key points of a demonstration; by default the paper's set (Sec. 2.1).
 
-    The start and the end (the paper's task-defining points), gripper open/close events when a
-    gripper signal is given, any user-supplied indices and, with ``extrema=True``, the
-    per-axis argmin and argmax (so the reproduction keeps the demonstration's extent on every
-    axis; our earlier default, see the module docstring).
+    The start and the end, the per-axis argmin and argmax in Cartesian space (``extrema=True``,
+    the default), the gripper open/close events when a gripper signal is given, and any
+    user-supplied indices. ``extrema=False`` leaves out the per-axis extrema (the ``"ends"``
+    set, our departure; see the module docstring).
 
     Args:
         demo: demonstration, shape (n, d).
         gripper: optional gripper signal, shape (n,); see :func:`gripper_events`.
         extra: optional further indices to constrain (negative indices count from the end).
-        extrema: also constrain the per-axis extrema.
+        extrema: constrain the per-axis extrema (the paper's set).
 
     Returns:
         Sorted, de-duplicated node indices, shape (k,), dtype int64, with k >= 2.
@@ -82,6 +91,16 @@ def key_points(
     if extra is not None:
         parts.append(validate_key_points(extra, n))
     return np.unique(np.concatenate(parts).astype(np.int64))
+
+
+def check_key_point_set(which: str | Sequence[int] | np.ndarray, name: str = "key points") -> None:
+    """Raise early when ``which`` is a string that names no key-point set.
+
+    Raises:
+        ValueError: naming the argument (``name``) and :data:`KEY_POINT_SETS`.
+    """
+    if isinstance(which, str) and which not in KEY_POINT_SETS:
+        raise ValueError(f"{name} must be one of {KEY_POINT_SETS} or indices, got {which!r}")
 
 
 def validate_key_points(indices: Sequence[int] | np.ndarray, n: int) -> np.ndarray:
@@ -112,7 +131,7 @@ def validate_key_points(indices: Sequence[int] | np.ndarray, n: int) -> np.ndarr
 
 def named_key_points(demo: np.ndarray, which: str | Sequence[int] | np.ndarray,
                      gripper: np.ndarray | None = None) -> np.ndarray:
-    """Key points by name (``"ends"``, ``"extrema"``) or as explicit indices.
+    """Key points by name (``"paper"``, ``"ends"``, ``"extrema"``) or as explicit indices.
 
     Args:
         demo: demonstration, shape (n, d).
@@ -123,9 +142,7 @@ def named_key_points(demo: np.ndarray, which: str | Sequence[int] | np.ndarray,
     Returns:
         Sorted node indices, shape (k,), int64.
     """
+    check_key_point_set(which)
     if isinstance(which, str):
-        if which not in KEY_POINT_SETS:
-            raise ValueError(f"key points must be one of {KEY_POINT_SETS} or indices, "
-                             f"got {which!r}")
-        return key_points(demo, gripper=gripper, extrema=which == "extrema")
+        return key_points(demo, gripper=gripper, extrema=which != "ends")
     return validate_key_points(which, np.asarray(demo).shape[0])

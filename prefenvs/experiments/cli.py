@@ -55,6 +55,9 @@ def build_parser() -> argparse.ArgumentParser:
                        help="which demonstration of a file holding several (0)")
     front.add_argument("--key", default=None,
                        help="dataset path in .h5/.npz, or struct field of .mat (pos)")
+    front.add_argument("--key-points", choices=("paper", "ends"), default="paper",
+                       help="paper: start, end and per-axis extrema (the paper's, default); "
+                            "ends: start and end only (our departure)")
     _add_optimizer_flags(front)
 
     run = sub.add_parser(
@@ -268,7 +271,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.command == "front":
             demo = {"source": str(args.demo_file), "index": args.index, "key": args.key,
                     "n": args.n}
-            return _run_front(validate_config({"demo": demo}, FrontConfig, "command line"), args)
+            front_config = {"demo": demo, "key_point_set": args.key_points}
+            return _run_front(validate_config(front_config, FrontConfig, "command line"), args)
         if args.command in ("label", "labels"):
             return _run_label_command(args)
         if args.command == "run":

@@ -20,6 +20,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from oracles.errors import ConfigError
+from prefenvs.elmap.keypoints import KeyPointSet
 
 ModelT = TypeVar("ModelT", bound=BaseModel)
 
@@ -157,8 +158,12 @@ class FrontConfig(StrictModel):
 
     experiment: Literal["front"] = "front"
     demo: DemoConfig = DemoConfig()
+    key_point_set: KeyPointSet = "paper"
+    """Named key points: ``"paper"`` (start, end, per-axis extrema and gripper events, Sec. 2.1
+    of the paper) or ``"ends"`` (start, end and gripper events; our departure), see
+    :data:`prefenvs.elmap.keypoints.KEY_POINT_SETS`."""
     key_points: list[int] = []
-    """Indices constrained in addition to the default key points (negative: from the end)."""
+    """Indices constrained in addition to the named key points (negative: from the end)."""
     optimizer: OptimizerConfig = OptimizerConfig()
     generalize: list[GeneralizeConfig] = []
     """New starts and ends on which the front's weights are reused; each writes a figure

@@ -40,7 +40,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field, model_validator
 
-from agents.blackbox import PIBB, DecayOn, InteractionTimes, RandomOptimization
+from agents.blackbox import DEFAULT_DECAY_ON, PIBB, DecayOn, InteractionTimes, RandomOptimization
 from oracles.labels.recording import RecordingTeacher
 from oracles.labels.store import LabelStore
 from oracles.protocols import METHODS
@@ -156,10 +156,11 @@ class CupStudyConfig(StrictModel):
     stop_hits: int = Field(5, ge=1)
     """Consecutive hits that end a run."""
     sigma0: float | None = Field(None, gt=0)
-    """Initial exploration SD [rad]; None uses the one recorded with the start (the paper's
-    0.1 when the start search found the game learnable with it)."""
+    """Initial exploration SD [rad]; None uses the one recorded with the start (0.01: Table I's
+    rate read as an SD, the default reading; 0.1 reads it as a variance)."""
     decay_on: Literal["variance", "sigma"] | None = None
-    """What the decay multiplies; None: the recorded start's (``variance``, the paper's)."""
+    """What the decay multiplies; None: the recorded start's (``sigma`` with the default
+    reading, see :mod:`agents.blackbox`)."""
     workers: int | None = Field(None, ge=1)
     """Processes; None uses every core."""
     times: TimesConfig = TimesConfig()
@@ -235,7 +236,7 @@ def _exploration(sigma0: float | None, decay_on: DecayOn | None) -> tuple[float,
 
     rec = load_start() if sigma0 is None or decay_on is None else {}
     s = float(rec["sigma0"]) if sigma0 is None else float(sigma0)
-    d = (str(rec["decay_on"]) if "decay_on" in rec else "variance") if decay_on is None \
+    d = (str(rec["decay_on"]) if "decay_on" in rec else DEFAULT_DECAY_ON) if decay_on is None \
         else decay_on
     return s, d  # type: ignore[return-value]
 

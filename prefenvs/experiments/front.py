@@ -74,7 +74,8 @@ def run_front_experiment(config: FrontConfig, out_dir: str | Path, verbose: int 
         verbose: 0 silent, 1 print where the results are, 2 also pymoo's generation table.
     """
     demo, gripper = load_demo_and_gripper(config.demo)
-    keys = key_points(demo, gripper=gripper, extra=config.key_points or None)
+    keys = key_points(demo, gripper=gripper, extra=config.key_points or None,
+                      extrema=config.key_point_set != "ends")
     opt = config.optimizer
     start = time.perf_counter()
     front = pareto_front(

@@ -24,6 +24,7 @@ from oracles.labels.recording import RecordingTeacher
 from oracles.labels.store import LabelStore
 from oracles.protocols import ChoiceTeacher
 from oracles.simulated.preference_space import PreferenceSpaceUser
+from prefenvs.elmap.keypoints import KeyPointSet
 from prefenvs.elmap.separation import DEFAULT_MIN_POINTS, DEFAULT_MIN_SEPARATION
 from prefenvs.envs.option_selection.env import OptionSelectionEnv, action_for
 from prefenvs.experiments.config import DemoConfig, OptimizerConfig, Seed, StrictModel
@@ -126,11 +127,12 @@ def _front_optimizer() -> OptimizerConfig:
 class SpaceConfig(StrictModel):
     """The preference space users choose in (see the option env's arguments)."""
 
-    key_points: Literal["ends", "extrema"] = "ends"
-    """``"ends"``: the paper's start and end; ``"extrema"``: also the per-axis extrema."""
+    key_points: KeyPointSet = "paper"
+    """``"paper"``: start, end and per-axis extrema (the paper's); ``"ends"``: start and end
+    only (our departure)."""
     min_separation: float = Field(DEFAULT_MIN_SEPARATION, ge=0, le=1)
     """Floor of the visible difference between any two options (fraction of the extent);
-    0 = the whole front, as the seed."""
+    0 = the whole front, as the paper."""
     min_points: int = Field(DEFAULT_MIN_POINTS, ge=3, le=10_000)
     """Fewest front points the thinning keeps."""
 

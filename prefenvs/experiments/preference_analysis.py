@@ -1,33 +1,45 @@
-"""The paper's preference analysis (its Section 3.3, Tables 2-3, Figs. 10-11).
+"""The paper's preference analysis (its Sections 3.3-3.4, Tables 2-3, Figs. 10-11).
+
+The paper's design is the default: 20 users, each does two of the three tasks (pick & place,
+pushing, erasing) in a counterbalanced order (:func:`counterbalanced_orders`: every ordered
+pair of tasks equally often, as far as the number of users allows), five executions per task;
+the estimate of the first task carries over into the second. ``tasks_per_user`` equal to the
+number of tasks has every user do every task (our earlier design).
 
 From option sessions, simulated here or recorded at the labelling page (a label store), each
 user's *preference selections* (the preference coordinates of every executed option, as the
-paper's Fig. 10 plots "all user preference selections") and final estimate per task, then:
+paper's Fig. 10 plots "all user preference selections") per task, then:
 
 - Table 2 / 3: per-task and overall means and covariances of the selections, per objective;
-- the distances between tasks: per objective, the mean and maximum over users of
-  |mean selection in task a - in task b|, and per user the minimum, maximum and mean
-  Euclidean distance between the selections of the two tasks (Fig. 11, right);
-- t-tests: paired over users (``scipy.stats.ttest_rel`` of each user's mean selection in two
-  tasks) per objective, and per user Welch's t-test of the selections of two tasks
-  (``ttest_ind``), counting the users with p < 0.05 per objective (the paper's 7 / 6 / 7);
+- per task, the maximum distance between two selections of that task by different users (the
+  paper's 1.33, 1.39 and 1.31; the cube's diagonal is 1.73);
+- between tasks: per pair of tasks and objective, Welch's t-test (``scipy.stats.ttest_ind``) of
+  the two tasks' selections (the paper compares "the means of the same objective across
+  different tasks using t-tests" without naming the test; Welch's is our choice);
+- each user's first against second task: per user and objective Welch's t-test of the
+  selections (counting the users with p < 0.05 per objective, on all three and on none: the
+  paper's 7 / 6 / 7, 4 and 10), the minimum, maximum and mean Euclidean distance between the
+  selections of the two tasks (Fig. 11, right), and, over users, the gap of the mean
+  selections and a paired t-test (``ttest_rel``) of them;
 - separability (Fig. 11): per user, the selections of both tasks projected on two principal
   components (scikit-learn ``PCA``) and a linear support-vector classifier (``SVC``) told to
-  separate the tasks; its leave-one-out accuracy (0.5 = inseparable) and a figure for four
+  separate the tasks; its cross-validated accuracy (0.5 = inseparable) and a figure for four
   users with the classifier's regions as background.
 
-A simulated population with a task-dependent shift of p* (``task_shift``) against one without
-shows that the analysis finds a shift that is there and none where there is none.
+A simulated population whose p* shifts between a user's first and second task
+(``task_shift``) against one without shows that the analysis finds a shift that is there and
+none where there is none.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import itertools
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
 import numpy as np
-from pydantic import Field, field_validator
+from pydantic import Field, field_validator, model_validator
 from scipy import stats
 
 from oracles.labels.recording import RecordingTeacher
@@ -65,12 +77,46 @@ class Selections:
     """(user, task) -> selections, shape (s, 3), in the unit cube."""
     tasks: list[str]
     """The task names, in order."""
+    orders: dict[str, list[str]] = field(default_factory=dict)
+    """user -> the tasks in the order the user did them; a user missing here did them in the
+    order of their first entry in ``points``."""
+
+    def order(self, user: str) -> list[str]:
+        """The tasks ``user`` did, in the order done."""
+        if user in self.orders:
+            return list(self.orders[user])
+        return [t for u, t in self.points if u == user]
 
     @property
     def users(self) -> list[str]:
-        """Users with selections in every task."""
-        users = sorted({u for u, _ in self.points})
-        return [u for u in users if all((u, t) in self.points for t in self.tasks)]
+        """Users with selections in at least two tasks (sorted)."""
+        return [u for u in sorted({u for u, _ in self.points}) if len(self.order(u)) >= 2]
+
+    def first_second(self, user: str) -> tuple[np.ndarray, np.ndarray]:
+        """The selections (s, 3) of ``user``'s first and second task."""
+        first, second = self.order(user)[:2]
+        return self.points[(user, first)], self.points[(user, second)]
+
+
+def counterbalanced_orders(n_users: int, tasks: list[str], per_user: int) -> list[tuple[str, ...]]:
+    """Task orders for ``n_users`` users who each do ``per_user`` of ``tasks``.
+
+    Every ordered selection of ``per_user`` tasks is dealt to the users in turn, in blocks of
+    ``len(tasks)`` rotations of one selection (task i -> task i + r), so that each block has
+    every task once in every position: every order, and every task in every position, occurs
+    equally often, up to one where ``n_users`` is not a multiple of their number. For the
+    paper's 20 users and two of three tasks, the six orders occur 4, 4, 3, 3, 3 and 3 times and
+    each task is first 6 or 7 times.
+
+    Returns:
+        One tuple of ``per_user`` distinct task names per user.
+    """
+    n = len(tasks)
+    if not 1 <= per_user <= n:
+        raise ValueError(f"per_user must be in [1, {n}] (the number of tasks), got {per_user}")
+    bases = [p for p in itertools.permutations(range(n), per_user) if p[0] == 0]
+    orders = [tuple(tasks[(i + r) % n] for i in base) for base in bases for r in range(n)]
+    return [orders[u % len(orders)] for u in range(n_users)]
 
 
 def selections_from_store(store: LabelStore) -> Selections:
@@ -81,6 +127,7 @@ def selections_from_store(store: LabelStore) -> Selections:
     An execution is an answer (not "back") to a refined-screen :class:`oracles.Choice`; its
     option's ``preference`` is the selection, the answer's teacher the user and the query's
     ``context["task"]`` the task.
+    Each user's task order is the order of the user's first execution in each task.
     """
     points: dict[tuple[str, str], list[np.ndarray]] = {}
     tasks: list[str] = []
@@ -137,31 +184,57 @@ def _svc():
     return make_pipeline(StandardScaler(), SVC(kernel="linear", C=1.0))
 
 
+def max_distance_across_users(sel: Selections, task: str) -> float:
+    """Largest Euclidean distance between two selections of ``task`` by different users."""
+    pts = [(u, v) for (u, t), v in sel.points.items() if t == task]
+    best = 0.0
+    for (ua, a), (ub, b) in itertools.combinations(pts, 2):
+        if ua != ub:
+            best = max(best, float(np.linalg.norm(a[:, None] - b[None], axis=2).max()))
+    return best
+
+
 def analyze(sel: Selections, alpha: float = 0.05) -> dict:
-    """Tables 2-3, distances, t-tests and separability between the first two tasks."""
+    """Tables 2-3, within-task spread, between-task and first-vs-second-task tests.
+
+    Returns a dict: ``users`` and ``tasks``; ``means`` and ``covariances`` per task and
+    ``"overall"`` ((3,), (3, 3)); ``max_distance`` per task; ``task_tests``: per pair of tasks
+    (a, b) Welch's t statistics and p-values (3,) of their selections; and, over the users'
+    first and second task, ``gap_mean`` / ``gap_max`` (3,) of |mean selection difference|,
+    ``paired_t`` / ``paired_p`` (3,), ``users_differing`` (3,) (users with Welch p < alpha),
+    ``users_differing_all`` / ``_none``, ``distances`` (users, 3) min / max / mean and
+    ``separability`` (users,).
+    """
     users, tasks = sel.users, sel.tasks
     if len(tasks) < 2 or len(users) < 2:
-        raise ValueError(f"need >= 2 tasks and >= 2 users with selections in each, got "
-                         f"{len(tasks)} tasks, {len(users)} users")
-    t0, t1 = tasks[:2]
-    by_task = {t: np.vstack([sel.points[(u, t)] for u in users]) for t in tasks}
+        raise ValueError(f"need >= 2 tasks and >= 2 users with selections in two tasks each, "
+                         f"got {len(tasks)} tasks, {len(users)} users")
+    by_task = {t: np.vstack([v for (_, task), v in sel.points.items() if task == t])
+               for t in tasks}
     allpts = np.vstack(list(by_task.values()))
     means = {t: v.mean(axis=0) for t, v in by_task.items()} | {"overall": allpts.mean(axis=0)}
     covs = {t: np.cov(v.T) for t, v in by_task.items()} | {"overall": np.cov(allpts.T)}
-    m0 = np.stack([sel.points[(u, t0)].mean(axis=0) for u in users])
-    m1 = np.stack([sel.points[(u, t1)].mean(axis=0) for u in users])
+    task_tests = {}
+    for a, b in itertools.combinations(tasks, 2):
+        test = stats.ttest_ind(by_task[a], by_task[b], axis=0, equal_var=False)
+        task_tests[(a, b)] = (test.statistic, np.nan_to_num(test.pvalue, nan=1.0))
+    pairs = [sel.first_second(u) for u in users]
+    m0 = np.stack([first.mean(axis=0) for first, _ in pairs])
+    m1 = np.stack([second.mean(axis=0) for _, second in pairs])
     gap = np.abs(m1 - m0)
     paired = stats.ttest_rel(m0, m1, axis=0)
-    per_user_p = np.array([stats.ttest_ind(sel.points[(u, t0)], sel.points[(u, t1)], axis=0,
-                                           equal_var=False).pvalue for u in users])
+    per_user_p = np.array([stats.ttest_ind(first, second, axis=0, equal_var=False).pvalue
+                           for first, second in pairs])
     per_user_p = np.nan_to_num(per_user_p, nan=1.0)  # constant selections: no evidence
     dist = []
-    for u in users:
-        d = np.linalg.norm(sel.points[(u, t0)][:, None] - sel.points[(u, t1)][None], axis=2)
+    for first, second in pairs:
+        d = np.linalg.norm(first[:, None] - second[None], axis=2)
         dist.append((d.min(), d.max(), d.mean()))
-    sep = np.array([separability(sel.points[(u, t0)], sel.points[(u, t1)]) for u in users])
+    sep = np.array([separability(first, second) for first, second in pairs])
     return {
         "users": users, "tasks": tasks, "means": means, "covariances": covs,
+        "max_distance": {t: max_distance_across_users(sel, t) for t in tasks},
+        "task_tests": task_tests,
         "gap_mean": gap.mean(axis=0), "gap_max": gap.max(axis=0),
         "paired_t": paired.statistic, "paired_p": paired.pvalue,
         "users_differing": (per_user_p < alpha).sum(axis=0),
@@ -194,14 +267,14 @@ def plot_selections(sel: Selections, path: Path) -> Path:
 
 
 def plot_separability(sel: Selections, users: list[str], path: Path) -> Path:
-    """Fig. 11: per user, both tasks' selections on two principal components.
+    """Fig. 11: per user, the first and second task's selections on two principal components.
 
     The background shows the regions of a linear SVC fitted to tell the tasks apart.
     """
-    t0, t1 = sel.tasks[:2]
     fig, axes = pyplot().subplots(1, len(users), figsize=(3.2 * len(users), 3), squeeze=False)
     for ax, u in zip(axes[0], users, strict=True):
-        a, b = sel.points[(u, t0)], sel.points[(u, t1)]
+        a, b = sel.first_second(u)
+        t0, t1 = sel.order(u)[:2]
         x = pca_2d(np.vstack([a, b]))
         y = np.r_[np.zeros(len(a)), np.ones(len(b))]
         lo, hi = x.min(axis=0) - 0.1, x.max(axis=0) + 0.1
@@ -210,12 +283,12 @@ def plot_separability(sel: Selections, users: list[str], path: Path) -> Path:
             svc = _svc().fit(x, y)
             z = svc.predict(np.c_[gx.ravel(), gy.ravel()]).reshape(gx.shape)
             ax.contourf(gx, gy, z, levels=[-0.5, 0.5, 1.5], colors=["#cfe8cf", "#efcfef"])
-        ax.scatter(*x[y == 0].T, c="green", s=14, label=t0)
-        ax.scatter(*x[y == 1].T, c="magenta", s=14, label=t1)
+        ax.scatter(*x[y == 0].T, c="green", s=14, label=f"first: {t0}")
+        ax.scatter(*x[y == 1].T, c="magenta", s=14, label=f"second: {t1}")
         ax.set_title(u, fontsize=8)
         ax.set_xlabel("principal component 1 (unitless)", fontsize=7)
         ax.set_ylabel("principal component 2 (unitless)", fontsize=7)
-    axes[0][0].legend(fontsize=7)
+        ax.legend(fontsize=6)
     return save_figure(fig, Path(path), dpi=90)
 
 
@@ -225,7 +298,7 @@ class AnalysisPopulation(StrictModel):
     name: str = "shift"
     user_kind: Literal["on_front", "near_front", "uniform"] = "on_front"
     task_shift: list[float] = [0.0, 0.0, 0.0]
-    """Added to every user's p* (clipped to the cube) from the second task on."""
+    """Added to every user's p* (clipped to the cube) from the user's second task on."""
     temperature: float = Field(0.05, gt=0)
 
     @field_validator("task_shift")
@@ -241,13 +314,19 @@ class PreferenceAnalysisConfig(StrictModel):
 
     experiment: Literal["preference_analysis"] = "preference_analysis"
     tasks: list[DemoConfig] = [DemoConfig(source="synthetic:reach"),
-                               DemoConfig(source="synthetic:press")]
+                               DemoConfig(source="synthetic:push"),
+                               DemoConfig(source="synthetic:figure8")]
+    """The tasks (the paper's three: pick & place, pushing, erasing; generated stand-ins)."""
+    tasks_per_user: int = Field(2, ge=2)
+    """Tasks each user does, in a counterbalanced order (:func:`counterbalanced_orders`); the
+    paper's 2 of 3. ``len(tasks)``: every user does every task."""
     front: OptimizerConfig = OptimizerConfig(n_evals=1000, pop_size=100)
     space: SpaceConfig = SpaceConfig()
     presenter: PresenterName = "paper"
-    executions: int = Field(10, ge=2, le=1000)
-    """Executions (selections) per user and task."""
+    executions: int = Field(5, ge=2, le=1000)
+    """Executions (selections) per user and task (the paper's 5)."""
     n_users: int = Field(20, ge=2, le=10_000)
+    """Users (the paper's 20)."""
     populations: list[AnalysisPopulation] = [
         AnalysisPopulation(name="shift", task_shift=[0.0, 0.0, 0.3]),
         AnalysisPopulation(name="none", task_shift=[0.0, 0.0, 0.0])]
@@ -256,10 +335,21 @@ class PreferenceAnalysisConfig(StrictModel):
     alpha: float = Field(0.05, gt=0, lt=1)
     seed: Seed = 0
 
+    @model_validator(mode="after")
+    def _tasks_per_user_fit(self) -> PreferenceAnalysisConfig:
+        if self.labels is None and self.tasks_per_user > len(self.tasks):
+            raise ValueError(f"tasks_per_user ({self.tasks_per_user}) exceeds the number of "
+                             f"tasks ({len(self.tasks)})")
+        return self
+
 
 def simulate_selections(config: PreferenceAnalysisConfig, population: AnalysisPopulation,
                         store: LabelStore) -> Selections:
-    """Option sessions of a simulated population over the config's tasks, recorded in a store."""
+    """Option sessions of a simulated population, recorded in a store.
+
+    User u does ``tasks_per_user`` tasks in the u-th counterbalanced order; the estimate is
+    forgotten at the user's first task and carried into the next, as in the paper.
+    """
     demos = [load_demo_source(t) for t in config.tasks]
     env = OptionSelectionEnv(demos[0], presenter=config.presenter,
                              executions=config.executions,
@@ -270,25 +360,28 @@ def simulate_selections(config: PreferenceAnalysisConfig, population: AnalysisPo
     p_stars = draw_preferences(population.user_kind, env.front.preference, config.n_users,
                                0.05, rng)
     names = [f"task-{t}" for t in range(len(config.tasks))]
+    orders = counterbalanced_orders(config.n_users, names, config.tasks_per_user)
     points: dict[tuple[str, str], np.ndarray] = {}
-    for u, p in enumerate(p_stars):
+    done: dict[str, list[str]] = {}
+    for u, (p, order) in enumerate(zip(p_stars, orders, strict=True)):
         uid = f"{population.name}/user-{u}"
-        for t, (demo, name) in enumerate(zip(demos, names, strict=True)):
-            shift = np.asarray(population.task_shift) if t > 0 else np.zeros(3)
+        done[uid] = list(order)
+        for k, name in enumerate(order):
+            t = names.index(name)
+            shift = np.asarray(population.task_shift) if k > 0 else np.zeros(3)
             user = PreferenceSpaceUser(np.clip(p + shift, 0, 1),
                                        temperature=population.temperature,
                                        seed=config.seed * 7919 + u * 31 + t)
             teacher = RecordingTeacher(user, store, teacher_id=uid, session=population.name)
-            records = run_session(env, teacher, seed=config.seed * 7919 + u if t == 0 else None,
-                                  options={"demonstration": demo, "task": name,
-                                           "forget": t == 0})
+            records = run_session(env, teacher, seed=config.seed * 7919 + u if k == 0 else None,
+                                  options={"demonstration": demos[t], "task": name,
+                                           "forget": k == 0})
             points[(uid, name)] = np.stack([r.executed_point for r in records])
-    return Selections(points, names)
+    return Selections(points, names, done)
 
 
 def analysis_markdown(res: dict, title: str) -> list[str]:
     """Summary lines of :func:`analyze`'s output."""
-    t0, t1 = res["tasks"][:2]
     lines = [f"## {title}", "", f"{len(res['users'])} users; tasks {', '.join(res['tasks'])}.",
              "", "Table 2 (means of the selections; lower = stronger preference):", "",
              "| | " + " | ".join(OBJECTIVES) + " |", "|---|---|---|---|"]
@@ -300,8 +393,15 @@ def analysis_markdown(res: dict, title: str) -> list[str]:
         for j, o in enumerate(OBJECTIVES):
             lines.append(f"| {name if j == 0 else ''} | {o} | "
                          + " | ".join(f"{v:.3f}" for v in c[j]) + " |")
+    lines += ["", "Largest distance between two selections of a task by different users (the "
+              "paper: 1.33, 1.39, 1.31; the cube's diagonal is 1.73): "
+              + ", ".join(f"{t} {v:.2f}" for t, v in res["max_distance"].items()) + ".", "",
+              "Between tasks (Welch's t-test of the tasks' selections, p):", "",
+              "| tasks | " + " | ".join(OBJECTIVES) + " |", "|---|---|---|---|"]
+    for (a, b), (_, p) in res["task_tests"].items():
+        lines.append(f"| {a} vs {b} | " + " | ".join(f"{v:.2g}" for v in p) + " |")
     d = res["distances"]
-    lines += ["", f"Between {t0} and {t1}:", "",
+    lines += ["", "Each user's first against second task:", "",
               "| | " + " | ".join(OBJECTIVES) + " |", "|---|---|---|---|",
               "| mean over users of the gap of mean selections | "
               + " | ".join(f"{v:.3f}" for v in res["gap_mean"]) + " |",
@@ -336,7 +436,9 @@ def run_preference_analysis(config: PreferenceAnalysisConfig, out_dir: Path,
                        f"Luce {pop.temperature:g}"] = simulate_selections(config, pop, store)
     lines = ["# Preference analysis (the paper's Tables 2-3, Figs. 10-11)", "",
              f"Selections: the executed options, {config.executions} per user and task "
-             f"({config.presenter} presenter)." if config.labels is None else "", ""]
+             f"({config.presenter} presenter); each user did {config.tasks_per_user} of "
+             f"{len(config.tasks)} tasks in a counterbalanced order." if config.labels is None
+             else "", ""]
     rows = []
     for g, (title, sel) in enumerate(groups.items()):
         res = analyze(sel, config.alpha)

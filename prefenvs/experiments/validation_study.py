@@ -32,7 +32,7 @@ from oracles.protocols import ask
 from oracles.queries import Option, Ranking
 from oracles.simulated.preference_space import PreferenceSpaceUser
 from prefenvs.elmap.front import ParetoFront, pareto_front
-from prefenvs.elmap.keypoints import named_key_points
+from prefenvs.elmap.keypoints import KeyPointSet, named_key_points
 from prefenvs.elmap.objectives import objectives
 from prefenvs.experiments.config import DemoConfig, OptimizerConfig, Seed, StrictModel
 from prefenvs.experiments.front import load_demo_source
@@ -74,7 +74,8 @@ class ValidationStudyConfig(StrictModel):
     tasks: list[DemoConfig] = [DemoConfig(source="synthetic:reach"),
                                DemoConfig(source="synthetic:press")]
     front: OptimizerConfig = OptimizerConfig(n_evals=1000, pop_size=100)
-    key_points: Literal["ends", "extrema"] = "ends"
+    key_points: KeyPointSet = "paper"
+    """``"paper"``: start, end and per-axis extrema (the paper's); ``"ends"``: our departure."""
     np_margin: float = Field(0.1, ge=0, le=1)
     """How much worse than the mix the non-Pareto option is on every normalized objective."""
     role_gap: float | None = Field(0.05, ge=0, le=1)

@@ -51,7 +51,14 @@ def test_front_on_a_file(tmp_path):
     out = tmp_path / "run"
     assert main(["front", str(path), "--out", str(out), "--n", "60", "--evals", "100",
                  "--pop-size", "20", "-q"]) == 0
-    assert ParetoFront.load(out / "front.npz").demo.shape == (60, 3)
+    front = ParetoFront.load(out / "front.npz")
+    assert front.demo.shape == (60, 3)
+    extrema = np.r_[front.demo.argmin(axis=0), front.demo.argmax(axis=0)]  # the paper's set
+    np.testing.assert_array_equal(front.key_points, np.unique(np.r_[0, 59, extrema]))
+    assert main(["front", str(path), "--out", str(tmp_path / "ends"), "--n", "60", "--evals",
+                 "100", "--pop-size", "20", "--key-points", "ends", "-q"]) == 0
+    np.testing.assert_array_equal(ParetoFront.load(tmp_path / "ends" / "front.npz").key_points,
+                                  [0, 59])
 
 
 def test_front_bad_file_is_a_clean_error(tmp_path, capsys):

@@ -24,7 +24,9 @@ def test_gripper_events_and_generalizations_from_a_config(tmp_path, small_demo):
     run = run_front_experiment(load_config(tmp_path / "front.yaml"), tmp_path / "run")
     front = ParetoFront.load(run.out_dir / "front.npz")
     np.testing.assert_array_equal(front.gripper_key_points, [15, 35])
-    np.testing.assert_array_equal(front.key_points, [0, 15, 35, len(small_demo) - 1])
+    extrema = np.r_[small_demo.argmin(axis=0), small_demo.argmax(axis=0)]  # the paper's set
+    np.testing.assert_array_equal(front.key_points,
+                                  np.unique(np.r_[0, 15, 35, len(small_demo) - 1, extrema]))
     assert front.demo.shape == small_demo.shape
     for i in range(2):
         assert (run.out_dir / f"generalization-{i}.png").stat().st_size > 10_000
@@ -46,3 +48,13 @@ def test_a_gripper_needs_a_file(tmp_path):
     (tmp_path / "bad.yaml").write_text("experiment: front\ndemo: {gripper: 3}\n")
     with pytest.raises(ConfigError, match="gripper names a channel of a file"):
         load_config(tmp_path / "bad.yaml")
+
+
+def test_key_point_set_ends_is_selectable_from_a_config(tmp_path, small_demo):
+    np.save(tmp_path / "demo.npy", small_demo)
+    (tmp_path / "front.yaml").write_text(
+        "experiment: front\ndemo: {source: demo.npy, n: null}\nkey_point_set: ends\n"
+        "key_points: [30]\noptimizer: {n_evals: 100, pop_size: 20}\n")
+    run = run_front_experiment(load_config(tmp_path / "front.yaml"), tmp_path / "run")
+    front = ParetoFront.load(run.out_dir / "front.npz")
+    np.testing.assert_array_equal(front.key_points, [0, 30, len(small_demo) - 1])

@@ -8,11 +8,15 @@ from oracles import LabelStore, PreferenceSpaceUser, RecordingTeacher
 from prefenvs.envs.option_selection.env import OptionSelectionEnv
 from prefenvs.experiments.option_study import run_session
 from prefenvs.experiments.preference_analysis import (
+    PreferenceAnalysisConfig,
     Selections,
     analyze,
+    counterbalanced_orders,
     selections_from_store,
     separability,
+    simulate_selections,
 )
+from prefenvs.resources import find_config
 
 
 def population(rng, shift, users=12, per_task=8):
@@ -63,3 +67,82 @@ def test_selections_from_a_recorded_session(tmp_path, small_demo, small_front):
     assert sel.tasks == ["a", "b"] and sel.users == ["sim"]
     np.testing.assert_array_equal(sel.points[("sim", "b")],
                                   np.stack([r.executed_point for r in records]))
+
+
+def test_the_default_design_is_the_papers():
+    """20 users, two of the three tasks each in a counterbalanced order, five executions."""
+    for config in (PreferenceAnalysisConfig(), PreferenceAnalysisConfig.model_validate(
+            __import__("yaml").safe_load(find_config("preference_analysis.yaml").read_text()))):
+        assert (config.n_users, len(config.tasks), config.tasks_per_user, config.executions) \
+            == (20, 3, 2, 5)
+        assert config.space.key_points == "paper"
+    with pytest.raises(ValueError, match="tasks_per_user"):
+        PreferenceAnalysisConfig(tasks_per_user=4)
+
+
+def test_orders_are_counterbalanced():
+    tasks = ["pick", "push", "erase"]
+    orders = counterbalanced_orders(20, tasks, 2)
+    assert all(len(set(o)) == 2 and set(o) <= set(tasks) for o in orders)
+    counts = {o: orders.count(o) for o in set(orders)}
+    assert len(counts) == 6 and sorted(counts.values()) == [3, 3, 3, 3, 4, 4]
+    for position in (0, 1):  # every task first (and second) about equally often
+        per_task = [sum(o[position] == t for o in orders) for t in tasks]
+        assert max(per_task) - min(per_task) <= 1
+    assert counterbalanced_orders(4, tasks, 3)[0] == tuple(tasks)  # everyone does every task
+    with pytest.raises(ValueError, match="per_user must be in"):
+        counterbalanced_orders(4, tasks, 4)
+
+
+def two_of_three(rng, shift, users=12, per_task=5):
+    """Users doing two of three tasks; ``shift`` added to p* in each user's second task."""
+    tasks = ["a", "b", "c"]
+    orders = counterbalanced_orders(users, tasks, 2)
+    points = {}
+    for u, order in enumerate(orders):
+        p = rng.uniform(0.2, 0.6, 3)
+        for k, t in enumerate(order):
+            points[(f"u{u}", t)] = np.clip(p + (shift if k else 0)
+                                           + rng.normal(0, 0.05, (per_task, 3)), 0, 1)
+    return Selections(points, tasks, {f"u{u}": list(o) for u, o in enumerate(orders)})
+
+
+def test_two_of_three_design_statistics_by_hand(rng):
+    sel = two_of_three(rng, np.array([0.0, 0.0, 0.3]))
+    res = analyze(sel)
+    assert len(res["users"]) == 12
+    # the shift lives in each user's second task, whatever the task: found there
+    assert res["users_differing"][2] >= 10 and res["paired_p"][2] < 1e-6
+    assert res["separability"].mean() > 0.85
+    for t in "abc":
+        pts = [(u, v) for (u, task), v in sel.points.items() if task == t]
+        brute = max(np.linalg.norm(x - y) for i, (ua, a) in enumerate(pts)
+                    for ub, b in pts[i + 1:] if ua != ub for x in a for y in b)
+        assert res["max_distance"][t] == pytest.approx(brute)
+        allpts = np.vstack([v for _, v in pts])
+        np.testing.assert_allclose(res["covariances"][t], np.cov(allpts.T))
+    a = np.vstack([v for (_, t), v in sel.points.items() if t == "a"])
+    b = np.vstack([v for (_, t), v in sel.points.items() if t == "b"])
+    va, vb = a.var(axis=0, ddof=1) / len(a), b.var(axis=0, ddof=1) / len(b)
+    np.testing.assert_allclose(res["task_tests"][("a", "b")][0],
+                               (a.mean(axis=0) - b.mean(axis=0)) / np.sqrt(va + vb))
+    u = "u4"  # order (b, a): its first task is b
+    assert sel.order(u) == ["b", "a"]
+    first, second = sel.points[(u, "b")], sel.points[(u, "a")]
+    d = np.linalg.norm(first[:, None] - second[None], axis=2)
+    np.testing.assert_allclose(res["distances"][res["users"].index(u)],
+                               [d.min(), d.max(), d.mean()])
+
+
+def test_simulated_design_has_each_user_do_two_tasks_in_their_order(tmp_path, small_front):
+    config = PreferenceAnalysisConfig(
+        tasks=[{"source": "synthetic:reach", "n": 40}, {"source": "synthetic:push", "n": 40},
+               {"source": "synthetic:press", "n": 40}],
+        front=small_front, n_users=6, executions=2, space={"min_points": 3})
+    with LabelStore(tmp_path / "l.sqlite") as store:
+        sel = simulate_selections(config, config.populations[1], store)
+        recorded = selections_from_store(store)
+    orders = counterbalanced_orders(6, ["task-0", "task-1", "task-2"], 2)
+    assert [tuple(sel.order(f"none/user-{u}")) for u in range(6)] == orders
+    assert all(len(v) == 2 for v in sel.points.values()) and len(sel.points) == 12
+    assert [recorded.order(f"none/user-{u}") for u in range(6)] == [list(o) for o in orders]

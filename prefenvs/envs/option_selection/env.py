@@ -29,7 +29,12 @@ from prefenvs.elmap.demos import (
 )
 from prefenvs.elmap.front import ParetoFront, pareto_front
 from prefenvs.elmap.generalize import generalization_targets
-from prefenvs.elmap.keypoints import KEY_POINT_SETS, gripper_events, named_key_points
+from prefenvs.elmap.keypoints import (
+    DEFAULT_KEY_POINTS,
+    check_key_point_set,
+    gripper_events,
+    named_key_points,
+)
 from prefenvs.elmap.separation import DEFAULT_MIN_POINTS, DEFAULT_MIN_SEPARATION, thin_front
 from prefenvs.elmap.synthetic import synthetic_demo
 from prefenvs.envs.option_selection.presenters import OPTIONS_PER_SCREEN, Presenter, make_presenter
@@ -79,8 +84,8 @@ class OptionSelectionEnv(gym.Env):
     front_kwargs: keyword arguments of :func:`prefenvs.elmap.pareto_front` (defaults:
     n_evals=1000, pop_size=100, seed=0). cache_dir: folder where fronts are cached as .npz
     (fronts are always cached in memory). presenter_kwargs: passed to the presenter by name.
-    key_points: ``"ends"`` (the paper's start and end, default), ``"extrema"`` (also the
-    per-axis extrema, our earlier default) or node indices, see
+    key_points: ``"paper"`` (start, end and per-axis extrema in Cartesian space, the paper's
+    set, default), ``"ends"`` (start and end only, our departure) or node indices, see
     :func:`prefenvs.elmap.keypoints.named_key_points`. min_separation: floor of the visible
     difference between any two options of the front the user chooses in (fraction of the
     demonstration's extent, default 0.02; 0 shows the whole front as the paper does) and
@@ -104,7 +109,7 @@ class OptionSelectionEnv(gym.Env):
         task: str = "task-0",
         render_mode: str | None = None,
         presenter_kwargs: dict[str, Any] | None = None,
-        key_points: str | Sequence[int] = "ends",
+        key_points: str | Sequence[int] = DEFAULT_KEY_POINTS,
         min_separation: float = DEFAULT_MIN_SEPARATION,
         min_points: int = DEFAULT_MIN_POINTS,
         gripper: np.ndarray | int | str | None = None,
@@ -117,9 +122,7 @@ class OptionSelectionEnv(gym.Env):
             raise ValueError(f"min_separation must be a finite number >= 0, got {min_separation}")
         if int(min_points) != min_points or min_points < OPTIONS_PER_SCREEN:
             raise ValueError(f"min_points must be an integer >= 3, got {min_points}")
-        if isinstance(key_points, str) and key_points not in KEY_POINT_SETS:
-            raise ValueError(f"key_points must be one of {KEY_POINT_SETS} or indices, "
-                             f"got {key_points!r}")
+        check_key_point_set(key_points, "key_points")
         self.key_points = key_points if isinstance(key_points, str) else tuple(
             int(k) for k in key_points)
         self.min_separation = float(min_separation)

@@ -2,7 +2,13 @@ import numpy as np
 import pytest
 
 from agents import PIBB, RandomOptimization
-from agents.blackbox import PAPER_SIGMA0, InteractionTimes, pibb_weights
+from agents.blackbox import (
+    DEFAULT_DECAY_ON,
+    DEFAULT_SIGMA0,
+    VARIANCE_READING_SIGMA0,
+    InteractionTimes,
+    pibb_weights,
+)
 from oracles.queries import ComparisonAnswer, RatingAnswer
 from oracles.simulated.cup_and_ball import CAMERA_SCALE, CameraCostRater
 
@@ -61,7 +67,8 @@ def test_pibb_weights_closed_form():
 def test_pibb_mean_is_weighted_average_and_sigma_decays():
     env = QuadraticEnv(np.zeros(6), np.full(6, 0.3))
     teacher = CostRater()
-    agent = PIBB(env, teacher, sigma0=0.1, seed=0, max_rollouts=20, stop_hits=100)
+    agent = PIBB(env, teacher, sigma0=0.1, decay_on="variance", seed=0, max_rollouts=20,
+                 stop_hits=100)
     agent.learn()
     first = np.array(env.rolled[:10])
     stars = np.array([a.stars for a in _answers(teacher, agent)[:10]], dtype=float)
@@ -69,7 +76,7 @@ def test_pibb_mean_is_weighted_average_and_sigma_decays():
     # after the first batch the mean is that average; the second batch is drawn around it
     second = np.array(env.rolled[10:20])
     assert np.linalg.norm(second.mean(0) - expected) < 3 * 0.1 * np.sqrt(0.77378)
-    # the paper's reading: the decay multiplies the variance
+    # the variance reading: the decay multiplies the variance
     np.testing.assert_allclose(np.square(agent.result.sigmas), [0.01, 0.01 * 0.77378])
     assert agent.result.rollouts == 20 and agent.result.queries == 20
 
@@ -102,7 +109,8 @@ def test_budget_and_metrics_when_nothing_hits():
 def test_random_optimization_moves_to_the_preferred_and_decays():
     env = QuadraticEnv(np.zeros(5), np.full(5, 0.5), radius=0.0)
     teacher = CostComparer()
-    agent = RandomOptimization(env, teacher, sigma0=0.1, seed=3, max_rollouts=10).learn()
+    agent = RandomOptimization(env, teacher, sigma0=0.1, decay_on="variance", seed=3,
+                               max_rollouts=10).learn()
     rolled = np.array(env.rolled)
     mean = np.full(5, 0.5)
     for k in range(4):  # the mirrored pair is symmetric about the mean; the better one wins
@@ -113,18 +121,21 @@ def test_random_optimization_moves_to_the_preferred_and_decays():
     assert np.linalg.norm(mean) < np.linalg.norm(np.full(5, 0.5))
 
 
-def test_exploration_defaults_are_the_papers_and_sigma_decay_stays_selectable():
+def test_exploration_default_is_the_rate_as_an_sd_and_the_variance_reading_stays_selectable():
     env = QuadraticEnv(np.zeros(3), np.full(3, 0.5), radius=0.0)
-    # Table I: exploration rate 0.01 read as a variance, for both learners
-    assert PAPER_SIGMA0 ** 2 == pytest.approx(0.01)
+    # Table I's exploration rate 0.01 read as a standard deviation, decayed as one
+    assert (DEFAULT_SIGMA0, DEFAULT_DECAY_ON) == (0.01, "sigma")
     pibb = PIBB(env, CostRater(), seed=0, max_rollouts=80).learn().result
     ro = RandomOptimization(env, CostComparer(), seed=0, max_rollouts=80).learn().result
-    # after 8 batches and after 40 pairs the variance is 0.01 c with c = 0.77378^8 = 0.95^40
-    np.testing.assert_allclose(np.square(pibb.sigmas), 0.01 * 0.77378 ** np.arange(8))
-    np.testing.assert_allclose(np.square(ro.sigmas), 0.01 * 0.95 ** np.arange(40))
+    # after 8 batches and after 40 pairs the SD is 0.01 c with c = 0.77378^8 = 0.95^40
+    np.testing.assert_allclose(pibb.sigmas, 0.01 * 0.77378 ** np.arange(8))
+    np.testing.assert_allclose(ro.sigmas, 0.01 * 0.95 ** np.arange(40))
     assert 0.77378 ** 8 == pytest.approx(0.95 ** 40, rel=1e-4)
-    old = PIBB(env, CostRater(), seed=0, sigma0=0.02, decay_on="sigma", max_rollouts=20)
-    np.testing.assert_allclose(old.learn().result.sigmas, [0.02, 0.02 * 0.77378])
+    # the other reading: the rate is the variance, the decay multiplies the variance
+    assert VARIANCE_READING_SIGMA0 ** 2 == pytest.approx(0.01)
+    var = PIBB(env, CostRater(), seed=0, sigma0=VARIANCE_READING_SIGMA0, decay_on="variance",
+               max_rollouts=20)
+    np.testing.assert_allclose(np.square(var.learn().result.sigmas), [0.01, 0.01 * 0.77378])
     with pytest.raises(ValueError, match="decay_on must be 'variance' or 'sigma'"):
         RandomOptimization(env, CostComparer(), decay_on="sd")
 

@@ -1,4 +1,5 @@
 import re
+import warnings
 
 import gymnasium as gym
 import mo_gymnasium as mo_gym
@@ -147,15 +148,20 @@ def test_bad_input(small_demo, small_front):
         env.reset(options={"demo": small_demo})
 
 
-@pytest.mark.parametrize("presenter", ["paper", "infogain"])
-def test_every_screen_shows_options_that_differ(small_demo, small_front, presenter):
+@pytest.mark.parametrize("presenter, key_points", [("paper", "paper"), ("infogain", "paper"),
+                                                   ("paper", "ends")])
+def test_every_screen_shows_options_that_differ(small_demo, small_front, presenter, key_points):
     from prefenvs.elmap.separation import demo_extent, min_pairwise_difference
 
-    env = make(small_demo, small_front, presenter, min_separation=0.02, min_points=3).unwrapped
+    env = make(small_demo, small_front, presenter, min_separation=0.02, min_points=3,
+               key_points=key_points).unwrapped
     user = PreferenceSpaceUser([0.2, 0.5, 0.1], temperature=0.05, seed=0)
-    obs, info = env.reset(seed=0)
+    with warnings.catch_warnings():
+        # the paper's key points pin this small 60-node demo: its floor may be lowered
+        warnings.simplefilter("ignore" if key_points == "paper" else "error")
+        obs, info = env.reset(seed=0)
     floor, done = env.front.min_separation, False
-    assert floor >= 0.02
+    assert floor >= (0.01 if key_points == "paper" else 0.02)
     while not done:
         assert min_pairwise_difference(info["reproductions"], demo_extent(small_demo)) >= floor
         obs, _, done, _, info = env.step(user.act(obs))
@@ -163,6 +169,22 @@ def test_every_screen_shows_options_that_differ(small_demo, small_front, present
         OptionSelectionEnv(small_demo, min_separation=-1)
     with pytest.raises(ValueError, match="key_points must be one of"):
         OptionSelectionEnv(small_demo, key_points="corners")
+
+
+def test_the_default_key_points_are_the_papers_and_ends_stays_selectable(small_demo,
+                                                                       small_front):
+    """Sec. 2.1: start and end, the per-axis max/min in Cartesian space, gripper events."""
+    paper = np.unique(np.r_[0, len(small_demo) - 1, small_demo.argmin(axis=0),
+                            small_demo.argmax(axis=0)])
+    assert paper.size > 2  # the reaching demo has interior extrema
+    env = make(small_demo, small_front, min_points=3).unwrapped
+    _, info = env.reset(seed=0)
+    np.testing.assert_array_equal(info["key_points"], paper)
+    for y in info["reproductions"]:
+        np.testing.assert_allclose(y[paper], small_demo[paper], atol=1e-12)
+    ends = make(small_demo, small_front, key_points="ends", min_points=3).unwrapped
+    _, info = ends.reset(seed=0)
+    np.testing.assert_array_equal(info["key_points"], [0, len(small_demo) - 1])
 
 
 def test_a_task_with_a_new_start_and_end_reuses_the_front_weights(small_demo, small_front):
@@ -214,7 +236,9 @@ def test_gripper_events_become_key_points_that_move_with_the_task(tmp_path, smal
     _, info = env.reset(seed=0)
     np.testing.assert_array_equal(env.demo, small_demo)  # the gripper column is no position
     np.testing.assert_array_equal(env.front.gripper_key_points, [25, 40])
-    np.testing.assert_array_equal(info["key_points"], [0, 25, 40, len(small_demo) - 1])
+    extrema = np.r_[small_demo.argmin(axis=0), small_demo.argmax(axis=0)]  # the paper's set
+    np.testing.assert_array_equal(info["key_points"],
+                                  np.unique(np.r_[0, 25, 40, len(small_demo) - 1, extrema]))
     for y in info["reproductions"]:
         np.testing.assert_allclose(y[[25, 40]], env.demo[[25, 40]], atol=1e-12)
     array_env = make(small_demo, small_front, gripper=gripper).unwrapped
