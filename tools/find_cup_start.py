@@ -1,10 +1,12 @@
 """Find a real catch deliberately, make it robust, then a near-miss start W0 from it; record all.
 
 The ball collides with the cup and with the arm links, hand and post (the bundled model: the
-paper's cup, 2.2 in across and deep, a 1 in ball on a 9 in string). The learners explore as the
-paper's Table I reads: variance 0.01 (sigma0 = 0.1 rad per weight), the decay applied to the
-variance (``decay_on="variance"``); smaller sigma0 are tried only if no start is learnable
-with the paper's, and the recorded ``sigma0`` says which one the studies use.
+paper's cup, 2.2 in across and deep, a 1 in ball on a 9 in string). The learners explore as
+the default reading of the paper's Table I: exploration rate 0.01 as the SD (sigma0 = 0.01 rad
+per weight), the decay applied to the SD (``decay_on="sigma"``, see :mod:`agents.blackbox`;
+``--sigma0s 0.1 --decay-on variance`` searches with the variance reading); a smaller sigma0 is
+tried only if no start is learnable with the first, and the recorded ``sigma0`` and
+``decay_on`` say which the studies use.
 
 Step 1 (catch): CMA-ES (package ``cma``) on the 30 weights of the three pitch joints (shoulder
 pitch, elbow, wrist: the arm acts in the vertical x-z plane, yaw and roll stay 0), minimizing
@@ -19,11 +21,12 @@ step the first perturbation size) minimizes -(hit rate) + 0.3 x (mean camera cos
 radii, clipped to [0, 2]) over ``--robust-k`` perturbations W + s * N(0, I), fresh each
 generation and shared by the population; the cost term shapes the search while few
 perturbations hit. The perturbation size s follows a curriculum from ``--robust-sigma`` / 8
-(0.005 rad) up to ``--robust-sigma`` (0.04 rad, about the learners' SD late in a run,
-0.1 x sqrt(0.128) = 0.036): every 10 generations the mean is scored by its hit rate alone on
+(0.00125 rad) up to ``--robust-sigma`` (0.01 rad, the learners' initial SD; it decays to
+0.0013 rad by the end of a run): every 10 generations the mean is scored by its hit rate alone on
 100 fixed perturbations of size s, and s grows 1.5x once that rate reaches one half. The mean
 robust at the largest s is kept (its recorded ``robustness``, the hit rate at
 ``--robust-sigma``, is slightly optimistic; the tests check it on independent noise).
+``--reuse-first-catch`` takes step 1's catch from the checkpoint and redoes steps 1b and 2.
 
 Step 2 (near miss): move from the catch along random directions in the full 50-dimensional
 weight space (all five joints) and keep the farthest point on each ray that misses with a
@@ -36,9 +39,8 @@ first exploration already catches (more than ``--max-initial-hit-rate`` = 5 % of
 w0 + sigma0 N(0, I), for every sigma0 tried) are skipped, so that teaching, not luck, decides
 a run; the first ``--candidates`` of the rest (largest scales) get 10 PIBB (the camera's
 distance as cost) and 10 random-optimization runs (the lower distance preferred) for each
-initial exploration sigma0 in ``--sigma0s`` (0.1 rad, the paper's, then 0.05, 0.03, 0.02 and 0.01;
-the same for both learners, decay on the variance), a smaller sigma0 only when no start
-qualified with the larger ones. A (start, sigma0) qualifies when
+initial exploration sigma0 in ``--sigma0s`` (0.01 rad, then 0.005; the same for both learners,
+decay per ``--decay-on``), a smaller sigma0 only when no start qualified with the larger ones. A (start, sigma0) qualifies when
 both learners hit in all but at most one of 10 runs (the study: one failed run per condition)
 and reach the stop rule in most (``--min-success`` = 6); among those the latest mean first hit
 is kept (a run without a hit counts as 80, as in the studies), so that runs are decided by
@@ -59,6 +61,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from pathlib import Path
 
 import cma
 import numpy as np
@@ -68,6 +71,8 @@ from prefenvs.envs.cup_and_ball import START_ASSET, CupAndBallSim, load_start
 PLANAR = (1, 3, 4)
 CATCH_CHECKPOINT = START_ASSET.with_name("cup_and_ball_catch.npz")
 """Steps 1 and 1b's result, written as soon as they finish (``--reuse-catch`` reads it)."""
+TRIALS_CSV = Path(__file__).resolve().parents[1] / "docs" / "results" / "cup_start_trials.csv"
+"""The search's learning trials as data for the docs' exploration table."""
 
 
 def planar_to_full(x: np.ndarray) -> np.ndarray:
@@ -254,6 +259,25 @@ def _robust_catch(sim: CupAndBallSim, args: argparse.Namespace) -> tuple | None:
     return catch, robust, robustness, log
 
 
+TRIAL_COLUMNS = ("ray", "sigma0", "pibb_success", "pibb_no_hit", "pibb_first_hit",
+                 "pibb_hit_ratio", "ro_success", "ro_no_hit", "ro_first_hit", "ro_hit_ratio")
+"""The columns of the start file's ``trials`` table (10 runs per learner each)."""
+
+
+def write_trials_csv(start: dict[str, np.ndarray], path: Path) -> Path:
+    """The recorded start's ``trials`` as a CSV (``docs/results/cup_start_trials.csv``)."""
+    import csv
+
+    with open(path, "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(["decay_on", "runs", *TRIAL_COLUMNS])
+        for row in np.atleast_2d(start["trials"]):
+            writer.writerow([str(start["decay_on"]), 10,
+                             *(int(v) if c in ("ray",) or c.endswith(("success", "no_hit"))
+                               else float(v) for c, v in zip(TRIAL_COLUMNS, row, strict=True))])
+    return path
+
+
 def main(argv: list[str] | None = None) -> int:
     """Find the catch, then the near-miss start; write START_ASSET."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -346,6 +370,7 @@ def main(argv: list[str] | None = None) -> int:
     np.savez(START_ASSET, w0=w0, catch=catch, first_catch=first_catch, robustness=robustness,
              robust_sigma=args.robust_sigma, sigma0=sigma0, decay_on=args.decay_on, cost0=cost,
              scale=scale, ray=k, trials=np.array(trials), log=np.array(log))
+    write_trials_csv(load_start(), TRIALS_CSV)
     print(f"wrote {START_ASSET}: ray {k}, scale {scale:.3f}, cost {cost:.4f}, sigma0 {sigma0} "
           f"({time.time() - t0:.0f} s)")
     return 0

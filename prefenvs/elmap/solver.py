@@ -128,7 +128,7 @@ class ElasticMap:
     Args:
         demo: demonstration, shape (n, d), float (any unit; metres for the bundled demos).
         key_points: indices of constrained nodes, shape (k,); ``None`` uses
-            :func:`prefenvs.elmap.key_points` (start and end).
+            :func:`prefenvs.elmap.key_points` (the paper's set: start, end, per-axis extrema).
         targets: values the key points are held at, shape (k, d); ``None`` holds them at the
             demonstration (reproduction). Other targets generalize the skill to new start or
             goal positions.

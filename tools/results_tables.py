@@ -1,0 +1,202 @@
+"""Make the result tables of ``docs/results.md`` from the committed CSVs.
+
+Each table sits between ``<!-- table: NAME -->`` and ``<!-- /table -->`` in the page; this
+tool renders it from its CSV (``TABLES`` names the sources), so the page's numbers are the
+data's. ``python tools/results_tables.py`` rewrites the page; ``--check`` exits 1 (and says
+which table) when the page differs from the CSVs (``tests/test_results_tables.py`` runs it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import re
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "docs" / "results"
+PAGE = ROOT / "docs" / "results.md"
+_BLOCK = re.compile(r"(<!-- table: (?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /table -->)", re.S)
+
+
+def read_csv(path: Path) -> list[dict[str, str]]:
+    """Rows of a CSV file as dicts of strings."""
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def _num(value: str) -> float:
+    return float("nan") if value in ("", "None", None) else float(value)
+
+
+def option_separation() -> str:
+    """``bench/option_separation.py``'s rows: the smallest option difference per screen."""
+    rows = read_csv(ROOT / "bench" / "results" / "option_separation.csv")
+    by: dict[tuple[str, str], dict[str, dict[str, str]]] = {}
+    for r in rows:
+        by.setdefault((r["demo"], r["variant"]), {})[r["presenter"]] = r
+    lines = ["| demonstration | variant | key points | front points | floor | front's largest "
+             "deviation from demo | paper: min / median | infogain: min / median | screens "
+             "< 0.02 (paper, infogain) |", "|---|---|---|---|---|---|---|---|---|"]
+    for (demo, variant), pr in by.items():
+        p, i = pr["paper"], pr["infogain"]
+        lines.append(
+            f"| {demo} | {variant} | {p['key_points']} | {p['front_points']} | "
+            f"{_num(p['floor']):.4f} | {_num(p['max_deviation']):.3f} | "
+            f"{_num(p['min']):.4f} / {_num(p['median']):.4f} | "
+            f"{_num(i['min']):.4f} / {_num(i['median']):.4f} | "
+            f"{_num(p['below_0.02']):.2f}, {_num(i['below_0.02']):.2f} |")
+    return "\n".join(lines)
+
+
+def exploration() -> str:
+    """The start searches' learning trials, per exploration reading and sigma0.
+
+    Sources: ``cup_start_trials_before_issue25.csv`` (the earlier start, variance decay),
+    ``cup_start_trials.csv`` (the start in use) and ``cup_exploration_review.csv`` (runs
+    measured elsewhere, one row each).
+    """
+    lines = ["| start | sigma0 [rad] | decay on | runs per learner | PIBB stop rule | "
+             "PIBB no hit | PIBB first hit | PIBB hit ratio | RO stop rule | RO no hit | "
+             "RO first hit | RO hit ratio |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for name, label in (("cup_start_trials_before_issue25.csv", "before issue 25"),
+                        ("cup_start_trials.csv", "in use")):
+        rows = read_csv(RESULTS / name)
+        groups: dict[tuple[str, float], list[dict[str, str]]] = {}
+        for r in rows:
+            groups.setdefault((r["decay_on"], _num(r["sigma0"])), []).append(r)
+        for (decay_on, sigma0), g in groups.items():
+            n = sum(int(r["runs"]) for r in g)
+
+            def total(key: str, g=g) -> int:
+                return int(sum(_num(r[key]) for r in g))
+
+            def mean(key: str, g=g) -> float:
+                w = np.array([int(r["runs"]) for r in g], dtype=float)
+                return float(np.average([_num(r[key]) for r in g], weights=w))
+
+            lines.append(
+                f"| {label} | {sigma0:g} | {decay_on} | {n} ({len(g)} starts) | "
+                f"{total('pibb_success')}/{n} | {total('pibb_no_hit')}/{n} | "
+                f"{mean('pibb_first_hit'):.1f} | {mean('pibb_hit_ratio'):.3f} | "
+                f"{total('ro_success')}/{n} | {total('ro_no_hit')}/{n} | "
+                f"{mean('ro_first_hit'):.1f} | {mean('ro_hit_ratio'):.3f} |")
+    for r in read_csv(RESULTS / "cup_exploration_review.csv"):
+        n = int(r["runs"])
+
+        def cell(key: str, fmt: str, r=r) -> str:
+            v = _num(r[key])
+            return "-" if np.isnan(v) else format(v, fmt)
+
+        lines.append(
+            f"| {r['start']} | {_num(r['sigma0']):g} | {r['decay_on']} | {n} | "
+            f"{r['pibb_success']}/{n} | {cell('pibb_no_hit', '.0f')} | "
+            f"{cell('pibb_first_hit', '.1f')} | {cell('pibb_hit_ratio', '.3f')} | "
+            f"{r['ro_success']}/{n} | {cell('ro_no_hit', '.0f')} | "
+            f"{cell('ro_first_hit', '.1f')} | {cell('ro_hit_ratio', '.3f')} |")
+    return "\n".join(lines)
+
+
+def _study_rows(folder: str) -> tuple[list[dict], list[str], dict]:
+    """A study's per-run metrics (``docs/results/<folder>/metrics.csv``) and its config."""
+    import yaml
+
+    rows = []
+    for r in read_csv(RESULTS / folder / "metrics.csv"):
+        rows.append({**r, "first_hit": None if r["first_hit"] in ("", "None")
+                     else int(float(r["first_hit"])), "success": r["success"] == "True",
+                     **{k: _num(r[k]) for k in ("hit_ratio", "rollouts", "queries",
+                                                "replays_per_query", "interaction_time")}})
+    config = yaml.safe_load((RESULTS / folder / "config.yaml").read_text())
+    names = [c["name"] for c in config["conditions"]]
+    return rows, names, config
+
+
+def study(folder: str) -> Callable[[], str]:
+    """The mean (SD) table and rank-sum tests of one study run folder's ``metrics.csv``."""
+
+    def render() -> str:
+        from prefenvs.experiments.cup_study import METRICS, summarize_study
+
+        rows, names, config = _study_rows(folder)
+        s = summarize_study(rows, names, config["max_rollouts"])
+        a, b = names
+        cs = s["conditions"]
+        lines = [f"| metric | {a} mean (SD) | {b} mean (SD) | W | p |", "|---|---|---|---|---|"]
+        for key, label in METRICS:
+            (ma, sa), (mb, sb) = cs[a][key], cs[b][key]
+            w, _u, p = s["tests"][key]
+            lines.append(f"| {label} | {ma:.3g} ({sa:.3g}) | {mb:.3g} ({sb:.3g}) | {w:.1f} | "
+                         + ("-" if not np.isfinite(p) else f"{p:.2g}") + " |")
+        lines.append(f"| runs reaching the stop rule | {cs[a]['runs'] - cs[a]['failed']}/"
+                     f"{cs[a]['runs']} | {cs[b]['runs'] - cs[b]['failed']}/{cs[b]['runs']} | | |")
+        lines.append(f"| runs without a hit | {cs[a]['no_hit']} | {cs[b]['no_hit']} | | |")
+        return "\n".join(lines)
+
+    return render
+
+
+def sensitivity() -> str:
+    """The sensitivity run's ``sensitivity.csv``: one row per rater or comparer variant."""
+    lines = ["| variant | what | PIBB first hit M (SD) | RO first hit M (SD) | p | PIBB hit "
+             "ratio | RO hit ratio | p | no hit PIBB/RO |", "|---|---|---|---|---|---|---|---|---|"]
+    for r in read_csv(RESULTS / "cup_sensitivity" / "sensitivity.csv"):
+        lines.append(
+            f"| {r['variant']} | {r['description']} | {_num(r['pibb_first_hit']):.1f} "
+            f"({_num(r['pibb_first_hit_sd']):.1f}) | {_num(r['ro_first_hit']):.1f} "
+            f"({_num(r['ro_first_hit_sd']):.1f}) | {_num(r['p_first_hit']):.2g} | "
+            f"{_num(r['pibb_hit_ratio']):.2f} | {_num(r['ro_hit_ratio']):.2f} | "
+            f"{_num(r['p_hit_ratio']):.2g} | {r['pibb_no_hit']}/{r['ro_no_hit']} |")
+    return "\n".join(lines)
+
+
+TABLES: dict[str, Callable[[], str]] = {
+    "option-separation": option_separation,
+    "exploration": exploration,
+    "cup-study2": study("cup_study2"),
+    "cup-study2-stars": study("cup_study2_stars"),
+    "cup-study1": study("cup_study1"),
+    "cup-sensitivity": sensitivity,
+}
+"""Table name in the page -> its renderer."""
+
+
+def render_page(text: str) -> str:
+    """``text`` with every marked table rendered from its CSV."""
+
+    def fill(m: re.Match) -> str:
+        name = m.group("name")
+        if name not in TABLES:
+            raise KeyError(f"docs/results.md names an unknown table {name!r}; known: "
+                           f"{', '.join(TABLES)}")
+        return m.group(1) + TABLES[name]() + "\n" + m.group(4)
+
+    return _BLOCK.sub(fill, text)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Rewrite the page, or with ``--check`` report tables that differ from the CSVs."""
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--check", action="store_true", help="only compare; exit 1 on a difference")
+    args = p.parse_args(argv)
+    text = PAGE.read_text()
+    new = render_page(text)
+    if args.check:
+        old = {m.group("name"): m.group("body") for m in _BLOCK.finditer(text)}
+        stale = [m.group("name") for m in _BLOCK.finditer(new) if old[m.group("name")]
+                 != m.group("body")]
+        if stale:
+            print(f"{PAGE} is out of date with its CSVs: {', '.join(stale)}; run "
+                  f"python tools/results_tables.py", file=sys.stderr)
+            return 1
+        return 0
+    PAGE.write_text(new)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
