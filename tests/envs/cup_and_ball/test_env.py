@@ -224,6 +224,19 @@ def test_recorded_catch_survives_exploration_and_hits_come_over_the_opening(sim,
     assert near.hit.mean() <= 0.15  # the search kept starts with <= 5 % on 100 samples
 
 
+def test_recorded_start_explores_as_the_default_reading_and_its_catch_was_made_robust():
+    """The start file records the learners' default exploration (Table I's rate 0.01 read as
+    an SD, decayed as an SD) and a catch the fixed robust step moved off the first catch."""
+    from agents.blackbox import DEFAULT_DECAY_ON, DEFAULT_SIGMA0
+
+    start = load_start()
+    assert float(start["sigma0"]) == DEFAULT_SIGMA0
+    assert str(start["decay_on"]) == DEFAULT_DECAY_ON
+    assert float(start["robust_sigma"]) == pytest.approx(DEFAULT_SIGMA0)
+    assert not np.array_equal(start["catch"], start["first_catch"])
+    assert 0 < float(start["robustness"]) <= 1
+
+
 def _drop_ball_on_forearm(arm_contacts: bool) -> float:
     """Drop the ball from 3 cm above the resting forearm; closest ball-centre to axis distance."""
     import mujoco
