@@ -40,12 +40,13 @@ w0 + sigma0 N(0, I), for every sigma0 tried) are skipped, so that teaching, not 
 a run; the first ``--candidates`` of the rest (largest scales) get 10 PIBB (the camera's
 distance as cost) and 10 random-optimization runs (the lower distance preferred) for each
 initial exploration sigma0 in ``--sigma0s`` (0.01 rad, then 0.005; the same for both learners,
-decay per ``--decay-on``), a smaller sigma0 only when no start qualified with the larger ones. A (start, sigma0) qualifies when
-both learners hit in all but at most one of 10 runs (the study: one failed run per condition)
-and reach the stop rule in most (``--min-success`` = 6); among those the latest mean first hit
-is kept (a run without a hit counts as 80, as in the studies), so that runs are decided by
-teaching, as in the study (first hits of 19-36 roll-outs), rather than by a lucky first
-exploration; if none qualifies, the one with the fewest runs without a hit.
+decay per ``--decay-on``), a smaller sigma0 only when no start qualified with the larger ones.
+A (start, sigma0) qualifies when both learners hit in all but at most one of 10 runs (the
+study: one failed run per condition) and reach the stop rule in most (``--min-success`` = 6);
+among those the latest mean first hit is kept (a run without a hit counts as 80, as in the
+studies), so that runs are decided by teaching, as in the study (first hits of 19-36
+roll-outs), rather than by a lucky first exploration; if none qualifies, the one with the
+fewest runs without a hit.
 ``--reuse-catch`` redoes only step 2 from the recorded catch.
 
 Run: ``nice -n 10 .venv/bin/python tools/find_cup_start.py`` (the run time is in the README).
