@@ -140,6 +140,33 @@ def study(folder: str) -> Callable[[], str]:
     return render
 
 
+PAPER_CUP = {
+    ("cup_study2", "first_hit"): "24.07 (SD 14.7) vs 27.9 (23.5), n.s.",
+    ("cup_study2", "hit_ratio"): ".25 vs .19, p < .05",
+    ("cup_study1", "first_hit"): "36 vs 18.93, p < .01",
+    ("cup_study1", "hit_ratio"): ".18 vs .30, p < .05",
+    ("cup_study1", "interaction_time"): "388.8 (72.9) vs 432.3 (154.0), n.s.",
+}
+"""The paper's results (Hindemith et al.), absolute vs preference, by study and metric."""
+
+
+def cup_vs_paper() -> str:
+    """The studies' absolute-vs-preference results beside the paper's."""
+    from prefenvs.experiments.cup_study import summarize_study
+
+    lines = ["| study, metric | paper: absolute vs preference | here: absolute vs preference "
+             "(mean (SD), rank-sum p) | runs per condition |", "|---|---|---|---|"]
+    for (folder, key), paper in PAPER_CUP.items():
+        rows, names, config = _study_rows(folder)
+        s = summarize_study(rows, names, config["max_rollouts"])
+        (ma, sa), (mb, sb) = (s["conditions"][n][key] for n in names)
+        p = s["tests"][key][2]
+        title = "Study 2" if folder == "cup_study2" else "Study 1"
+        lines.append(f"| {title}, {key.replace('_', ' ')} | {paper} | {ma:.3g} ({sa:.2g}) vs "
+                     f"{mb:.3g} ({sb:.2g}), p = {p:.2g} | {s['conditions'][names[0]]['runs']} |")
+    return "\n".join(lines)
+
+
 def sensitivity() -> str:
     """The sensitivity run's ``sensitivity.csv``: one row per rater or comparer variant."""
     lines = ["| variant | what | PIBB first hit M (SD) | RO first hit M (SD) | p | PIBB hit "
@@ -161,6 +188,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "cup-study2-stars": study("cup_study2_stars"),
     "cup-study1": study("cup_study1"),
     "cup-sensitivity": sensitivity,
+    "cup-vs-paper": cup_vs_paper,
 }
 """Table name in the page -> its renderer."""
 

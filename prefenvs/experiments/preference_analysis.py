@@ -126,8 +126,8 @@ def selections_from_store(store: LabelStore) -> Selections:
 
     An execution is an answer (not "back") to a refined-screen :class:`oracles.Choice`; its
     option's ``preference`` is the selection, the answer's teacher the user and the query's
-    ``context["task"]`` the task.
-    Each user's task order is the order of the user's first execution in each task.
+    ``context["task"]`` the task. Each user's task order is the order of the user's first
+    execution in each task.
     """
     points: dict[tuple[str, str], list[np.ndarray]] = {}
     tasks: list[str] = []
