@@ -29,7 +29,7 @@ extensions = [
     "prefenvs_pages",
 ]
 source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
-exclude_patterns = ["_build", "images/README*"]
+exclude_patterns = ["_build", "images/README*", "results/**"]  # results/: data behind results.md
 html_theme = "furo"
 html_title = "prefenvs"
 myst_enable_extensions = ["colon_fence", "deflist"]
