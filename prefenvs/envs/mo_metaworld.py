@@ -29,7 +29,7 @@ import numpy as np
 from gymnasium import spaces
 
 from oracles.errors import PrefenvsError
-from prefenvs.envs.actions import box_action
+from prefenvs.envs.actions import box_action, reset_options
 
 OBJECTIVES: tuple[str, ...] = ("task", "closeness", "avoid_left")
 """Names of the three objectives, in the order of the vector reward."""
@@ -62,7 +62,8 @@ class MOMetaWorldEnv(gym.Env):
     observations are clipped to the space as step observations are.
 
     ## Action Space
-    Box(-1, 1, (4,), float32): hand displacement (x, y, z) and gripper effort.
+    Box(-1, 1, (4,), float32): hand displacement (x, y, z) and gripper effort. An action
+    outside the box, complex, NaN or inf is refused with a ValueError (not clipped).
 
     ## Rewards
     Vector of shape (3,), float64: see the module docstring. ``info["vector_reward"]`` holds
@@ -144,11 +145,20 @@ class MOMetaWorldEnv(gym.Env):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        """Draw a variant (or take ``options["task_index"]``) and reset the simulation."""
+        """Draw a variant (or take ``options["task_index"]``) and reset the simulation.
+
+        Raises:
+            ValueError: ``options`` is not a dict, holds a key other than ``task_index``, or
+                a ``task_index`` that is not an integer in [0, 49] (:class:`MetaWorldError`).
+        """
+        opts = reset_options(options, ("task_index",), self.env_name)
         super().reset(seed=seed)
-        index = (options or {}).get("task_index", self.task_index)
+        index = opts.get("task_index", self.task_index)
         if index is None:
             index = int(self.np_random.integers(len(self._tasks)))
+        elif isinstance(index, (bool, np.bool_)) or not isinstance(index, (int, np.integer)):
+            raise MetaWorldError(f"options['task_index'] must be an integer in "
+                                 f"[0, {len(self._tasks) - 1}], got {index!r}")
         elif not 0 <= int(index) < len(self._tasks):
             raise MetaWorldError(
                 f"options['task_index'] must be in [0, {len(self._tasks) - 1}], got {index}"
@@ -167,9 +177,10 @@ class MOMetaWorldEnv(gym.Env):
         """Step the simulation; the reward is the vector [task, closeness, avoid-left].
 
         Raises:
-            ValueError: if ``action`` is not 4 numbers or holds NaN/inf.
+            ValueError: if ``action`` is not 4 real numbers, holds NaN/inf or a value outside
+                the action space [-1, 1] (refused, not clipped: Meta-world would clip it).
         """
-        a = box_action(action, (4,), self.env_name)
+        a = box_action(action, (4,), self.env_name, bounds=(-1.0, 1.0))
         obs, reward, _, _, info = self._sim.step(a.astype(np.float32))
         self._t += 1
         vec = self._vector(obs, float(reward))

@@ -14,7 +14,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from prefenvs.envs.actions import box_action
+from prefenvs.envs.actions import box_action, reset_options
 
 OBJECTIVES: tuple[str, ...] = ("task", "goal", "humans", "speed", "walls")
 """Names of the five objectives, in the order of the vector reward."""
@@ -151,7 +151,12 @@ class SocialNavEnv(gym.Env):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        """Place the robot at the left end, the star near the right end and the people."""
+        """Place the robot at the left end, the star near the right end and the people.
+
+        Raises:
+            ValueError: ``options`` is not None or an empty dict (the env takes none).
+        """
+        reset_options(options, (), "SocialNav-v0")
         super().reset(seed=seed)
         rng = self.np_random
         self._pos = np.array([0.5, rng.uniform(0.5, self.width - 0.5)])
@@ -168,7 +173,7 @@ class SocialNavEnv(gym.Env):
         """Move the robot by the commanded velocity, then the people; return the vector reward.
 
         Raises:
-            ValueError: if ``action`` is not 2 numbers or holds NaN/inf (finite values outside
+            ValueError: if ``action`` is not 2 real numbers or holds NaN/inf (finite values outside
                 [-1, 1] are clipped, and the observed velocity is the clipped one).
         """
         a = np.clip(box_action(action, (2,), "SocialNav"), -1.0, 1.0)

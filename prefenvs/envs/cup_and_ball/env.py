@@ -13,6 +13,7 @@ from prefenvs.envs.cup_and_ball.model import CAMERAS, CupGeometry
 from prefenvs.envs.cup_and_ball.scoring import outcome_info
 from prefenvs.envs.cup_and_ball.simulator import CupAndBallSim
 from prefenvs.envs.cup_and_ball.start import load_start
+from prefenvs.envs.actions import refuse_complex, reset_options
 
 __all__ = ["CupAndBallEnv", "W_MAX"]
 
@@ -85,14 +86,21 @@ class CupAndBallEnv(gym.Env):
         self._renderer: mujoco.Renderer | None = None
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        """Back to the start weights (nothing random: the roll-outs are deterministic)."""
+        """Back to the start weights (nothing random: the roll-outs are deterministic).
+
+        Raises:
+            ValueError: ``options`` is not None or an empty dict (the env takes none).
+        """
+        reset_options(options, (), "CupAndBall-v0")
         super().reset(seed=seed)
         self._obs = np.clip(self.w0, -3, 3).astype(np.float32)
         return self._obs.copy(), {}
 
     def _check_action(self, action: Any, name: str = "action", *, batch: bool = False
                       ) -> np.ndarray:
-        """``action`` as (B, 5, 10) weights, refusing a wrong size, NaN/inf or |w| > W_MAX."""
+        """``action`` as (B, 5, 10) weights, refusing complex, a wrong size, NaN/inf or
+        |w| > W_MAX."""
+        refuse_complex(action, "CupAndBall-v0", name)
         try:
             flat = np.asarray(action, dtype=float)
         except (TypeError, ValueError) as exc:

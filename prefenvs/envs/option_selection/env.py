@@ -54,7 +54,8 @@ class OptionSelectionEnv(gym.Env):
     ## Action Space
     Discrete(4): 0..2 choose that option; 3 go back from the refined screen to the broad one
     (on the broad screen "back" does nothing and ``info["invalid_action"]`` is True;
-    ``info["action_mask"]`` tells which actions are valid).
+    ``info["action_mask"]`` tells which actions are valid). A bool is refused (``True`` is
+    not option 1).
 
     ## Rewards
     A vector (3,): the negated normalized objectives of the executed reproduction, zeros on
@@ -249,7 +250,7 @@ class OptionSelectionEnv(gym.Env):
             raise RuntimeError("call reset() before step()")
         if self._done:
             raise RuntimeError("the session has ended (terminated); call reset() to start anew")
-        if not self.action_space.contains(action):
+        if isinstance(action, (bool, np.bool_)) or not self.action_space.contains(action):
             raise ValueError(f"action must be an integer in [0, {BACK}], got {action!r}")
         action = int(action)
         reward = np.zeros(3, dtype=np.float32)
