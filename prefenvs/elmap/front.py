@@ -25,6 +25,7 @@ from pymoo.optimize import minimize
 from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
 from pymoo.util.ref_dirs import get_reference_directions
 
+from prefenvs.elmap.budget import check_front_memory
 from prefenvs.elmap.objectives import OBJECTIVE_NAMES, objectives
 from prefenvs.elmap.solver import WEIGHT_NAMES, ElasticMap, normalize_weights
 
@@ -313,7 +314,9 @@ def pareto_front(
     Args:
         demo: demonstration, shape (n, d).
         n_evals: weight vectors to evaluate in total (termination), >= pop_size.
-        pop_size: population size, >= 4.
+        pop_size: population size, >= 4; one whose estimated memory
+            (:func:`prefenvs.elmap.budget.front_memory_bytes`) exceeds the available memory is
+            refused before the search starts.
         algorithm: "nsga2" (default) or "nsga3".
         seed: random seed; the same seed gives the same front.
         key_points: constrained indices (k,); ``None`` = :func:`prefenvs.elmap.key_points`.
@@ -334,6 +337,7 @@ def pareto_front(
     if int(n_evals) != n_evals or n_evals < pop_size:
         raise ValueError(f"n_evals must be an integer >= pop_size ({pop_size}), got {n_evals}")
     emap = ElasticMap(demo, key_points)
+    check_front_memory(int(pop_size), len(emap.demo))
     problem = ElmapProblem(emap, log10_bounds, weight_scale)
     minimize(
         problem,

@@ -3,8 +3,10 @@
 A config is a plain YAML mapping validated against a model with ``extra="forbid"`` in strict
 mode, so an unknown key, a wrong type (``true`` or ``"8"`` for an integer), a non-finite number
 or an out-of-range value is an error, raised on load, that names the file and the dotted key
-(``optimizer.pop_size``). A file must be UTF-8 and at most :data:`MAX_CONFIG_BYTES`, and its
-YAML may expand (aliases included) to at most :data:`MAX_CONFIG_NODES` values. A config and a
+(``optimizer.pop_size``). A file must be UTF-8 and at most :data:`MAX_CONFIG_BYTES`; its
+YAML may expand (aliases included) to at most :data:`MAX_CONFIG_NODES` values, nest at most
+:data:`MAX_CONFIG_DEPTH` deep, give each key of a mapping once and hold integers of at most
+:data:`MAX_INT_DIGITS` digits; ``--set`` values are held to the same bounds. A config and a
 Python call are interchangeable: the models' fields are the keyword arguments of the library
 functions.
 """
@@ -27,6 +29,12 @@ MAX_CONFIG_BYTES = 1_000_000
 """Largest config file read [bytes]."""
 MAX_CONFIG_NODES = 100_000
 """Most YAML values a config may expand to, counting every alias expansion (alias bombs)."""
+MAX_CONFIG_DEPTH = 100
+"""Deepest nesting of YAML mappings and lists in a config."""
+MAX_INT_DIGITS = 100
+"""Longest integer (in digits) a config may hold; every integer setting is far shorter."""
+MAX_OVERRIDE_CHARS = 10_000
+"""Longest ``--set`` value [characters]."""
 SYNTHETIC_PREFIX = "synthetic:"
 """``demo.source`` prefix of a generated demonstration (``synthetic:reach``)."""
 MAX_SEED = 2**32 - 1
@@ -114,6 +122,9 @@ class OptimizerConfig(StrictModel):
             raise ValueError(
                 f"log10_low ({self.log10_low}) must be < log10_high ({self.log10_high})"
             )
+        from prefenvs.elmap.budget import check_front_memory
+
+        check_front_memory(self.pop_size, 0)  # the demonstration's share is checked on the run
         return self
 
 
@@ -224,9 +235,12 @@ def apply_overrides(data: object, overrides: Sequence[str], source: str = "<conf
     ``10``, ``0.5``, ``true``, ``[1, 2]`` and ``null`` have their YAML types and anything
     else is a string. The result is validated like the file itself.
 
+    Each value is bounded as a config file is (:func:`parse_yaml`: nesting, alias expansion,
+    duplicate keys, long integers) and to :data:`MAX_OVERRIDE_CHARS` characters.
+
     Raises:
-        ConfigError: an override without ``=``, an empty key, a value that is not YAML, or a
-            path through a value that is not a mapping.
+        ConfigError: an override without ``=``, an empty key, a value that is not YAML or is
+            out of those bounds, or a path through a value that is not a mapping.
     """
     if not overrides:
         return data
@@ -241,11 +255,12 @@ def apply_overrides(data: object, overrides: Sequence[str], source: str = "<conf
         if not sep or not key or not all(key.split(".")):
             raise ConfigError(f"{source}: an override must read KEY=VALUE with a dotted KEY "
                               f"(pebble.max_feedback=10), got {item!r}")
-        try:
-            value = yaml.safe_load(text) if text.strip() else ""
-        except yaml.YAMLError as err:
-            raise ConfigError(f"{source}: the value of override {key!r} is not YAML: "
-                              f"{err}") from None
+        if len(text) > MAX_OVERRIDE_CHARS:
+            raise ConfigError(f"{source}: the value of override {key!r} has {len(text)} "
+                              f"characters, more than {MAX_OVERRIDE_CHARS}; write it into "
+                              "the config file instead")
+        value = parse_yaml(text, f"{source}: the value of override {key!r}",
+                           "is not YAML") if text.strip() else ""
         set_dotted(data, key, value, source)
     return data
 
@@ -323,14 +338,75 @@ def read_yaml(path: Path) -> object:
     except UnicodeDecodeError as err:
         raise ConfigError(f"{path}: not UTF-8 text (byte {err.start}: {err.reason}); save the "
                           "config as UTF-8") from None
+    return parse_yaml(text, str(path))
+
+
+def parse_yaml(text: str, source: str, not_yaml: str = "not valid YAML") -> object:
+    """Parse config YAML (a file's text or a ``--set`` value) within the config bounds.
+
+    ``source`` starts every message; ``not_yaml`` is the phrase of a syntax error.
+
+    Raises:
+        ConfigError: a syntax error, nesting deeper than :data:`MAX_CONFIG_DEPTH`, more than
+            :data:`MAX_CONFIG_NODES` values once aliases are expanded, a key given twice in
+            one mapping, or an integer of more than :data:`MAX_INT_DIGITS` digits; the
+            message names ``source`` and, where YAML knows it, the line.
+    """
     try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        depth = 0
+        for event in yaml.parse(text, Loader=yaml.SafeLoader):  # iterative: no recursion
+            if isinstance(event, yaml.CollectionStartEvent):
+                depth += 1
+                if depth > MAX_CONFIG_DEPTH:
+                    line = event.start_mark.line + 1
+                    raise ConfigError(f"{source}: the YAML nests deeper than {MAX_CONFIG_DEPTH} "
+                                      f"levels (line {line}); a config is a few levels deep")
+            elif isinstance(event, yaml.CollectionEndEvent):
+                depth -= 1
+        node = yaml.compose(text, Loader=_ConfigLoader)
         if node is not None and _expanded_size(node) > MAX_CONFIG_NODES:
-            raise ConfigError(f"{path}: the YAML expands to more than {MAX_CONFIG_NODES} values "
-                              "(nested aliases?); write the config out instead")
-        return yaml.safe_load(text)
+            raise ConfigError(f"{source}: the YAML expands to more than {MAX_CONFIG_NODES} "
+                              "values (nested aliases?); write the config out instead")
+        return yaml.load(text, Loader=_ConfigLoader)  # noqa: S506 (a SafeLoader)
     except yaml.YAMLError as err:
-        raise ConfigError(f"{path}: not valid YAML: {err}") from None
+        raise ConfigError(f"{source}: {not_yaml}: {err}") from None
+
+
+class _ConfigLoader(yaml.SafeLoader):
+    """PyYAML's safe loader, refusing duplicate keys and integers too long to be a value.
+
+    PyYAML keeps the last of two equal keys silently, and converts any digit string with
+    ``int()``, which raises a bare ValueError past Python's 4,300-digit limit.
+    """
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
+        seen: dict[Any, yaml.Node] = {}
+        for key_node, _ in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":
+                continue  # '<<: *base' merges; later keys override merged ones by design
+            key = self.construct_object(key_node, deep=True)
+            try:
+                first = seen.setdefault(key, key_node)
+            except TypeError:
+                continue  # an unhashable key: construct_mapping names it
+            if first is not key_node:
+                raise yaml.constructor.ConstructorError(
+                    "while reading a mapping", node.start_mark,
+                    f"the key {key!r} is given twice (first on line "
+                    f"{first.start_mark.line + 1}); give each key once", key_node.start_mark)
+        return super().construct_mapping(node, deep=deep)
+
+    def construct_yaml_int(self, node: yaml.ScalarNode) -> int:
+        digits = sum(ch.isdigit() for ch in node.value)
+        if digits > MAX_INT_DIGITS:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"an integer of {digits} digits (at most {MAX_INT_DIGITS} are read)",
+                node.start_mark)
+        return super().construct_yaml_int(node)
+
+
+_ConfigLoader.add_constructor("tag:yaml.org,2002:int", _ConfigLoader.construct_yaml_int)
+_ConfigLoader.add_constructor("tag:yaml.org,2002:map", _ConfigLoader.construct_yaml_map)
 
 
 def _expanded_size(root: yaml.Node) -> int:
