@@ -29,3 +29,11 @@ class NoAnswerError(PrefenvsError, LookupError):
 
 class ObjectiveMismatchError(PrefenvsError, ValueError):
     """The objectives given do not match the environment's reward dimension."""
+
+
+class RunFolderError(PrefenvsError, ValueError):
+    """A run folder (``--out``) cannot be used: not a folder, outside reach, or holding links."""
+
+
+class RunFolderBusy(RunFolderError):
+    """Another live process holds the run folder's lock; the folder was left untouched."""

@@ -450,7 +450,8 @@ def create_app(
             raise _Rejected(404, f"a {query.kind} query has no clip {name!r}")
         with media_lock:
             paths = ensure_media(store.path, query, render)
-        return send_file(paths[name], mimetype="video/webm", conditional=True)
+        # absolute: Flask reads a relative path against the package, not the working folder
+        return send_file(os.path.abspath(paths[name]), mimetype="video/webm", conditional=True)
 
     @app.post("/api/answer/<query_id>")
     def post_answer(query_id: str) -> Response:

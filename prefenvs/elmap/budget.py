@@ -1,5 +1,6 @@
-"""Memory a Pareto-front search needs, estimated before it starts, so that a population too
-large for the machine is refused with the number instead of failing mid-run.
+"""Memory a Pareto-front search needs, estimated before it starts.
+
+A population too large for the machine is refused with the number instead of failing mid-run.
 
 The estimate was fitted to the peak traced allocation (``tracemalloc``, NumPy's buffers
 included) of :func:`prefenvs.elmap.front.pareto_front` with ``n_evals = 2 * pop_size`` on the
@@ -23,14 +24,15 @@ BYTES_PER_MEMBER_POINT = 170.0
 
 
 def front_memory_bytes(pop_size: int, n_points: int) -> float:
-    """Estimated peak memory [bytes] of a front search with ``pop_size`` and a demonstration
-    of ``n_points`` points."""
+    """Estimated peak memory [bytes] of a front search (``n_points``: the demo's points)."""
     return BYTES_PER_PAIR * pop_size**2 + BYTES_PER_MEMBER_POINT * n_points * pop_size
 
 
 def available_memory_bytes() -> int | None:
-    """Memory this process may still take [bytes]: Linux's ``MemAvailable``, else the physical
-    memory; None when neither can be read."""
+    """Memory this process may still take [bytes], None when it cannot be read.
+
+    Linux's ``MemAvailable``, else the physical memory.
+    """
     try:
         with open("/proc/meminfo") as fh:
             for line in fh:

@@ -1,5 +1,8 @@
-"""Checks shared by the envs: continuous actions (real, right size, finite, optionally in range)
-and ``reset(options=...)`` (a mapping of known keys)."""
+"""Checks shared by the envs: continuous actions and ``reset(options=...)``.
+
+Actions must be real, of the right size, finite and (optionally) in range; reset options a
+mapping of known keys.
+"""
 
 from __future__ import annotations
 
@@ -95,6 +98,7 @@ def box_action(
             i = tuple(int(k) for k in np.argwhere(out)[0])
             raise ValueError(
                 f"{where}: action must lie in the action space [{low}, {high}], got "
-                f"{float(a[i])!r} at index {i[0] if len(i) == 1 else i} ({int(out.sum())} of {a.size} outside)"
+                f"{float(a[i])!r} at index {i[0] if len(i) == 1 else i} "
+                f"({int(out.sum())} of {a.size} outside)"
             )
     return a

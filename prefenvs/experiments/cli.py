@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -36,7 +37,7 @@ def build_parser() -> argparse.ArgumentParser:
         "tasks); writes a summary, figures and the session's labels. --config runs any "
         "experiment config instead.",
     )
-    demo.add_argument("--out", type=Path, default=Path("runs/demo"), help="run folder")
+    demo.add_argument("--out", type=_out_dir, default=Path("runs/demo"), help="run folder")
     demo.add_argument("--config", type=Path, default=None,
                       help="YAML config (default: the embedded default)")
     _add_optimizer_flags(demo)
@@ -48,7 +49,7 @@ def build_parser() -> argparse.ArgumentParser:
         "(.npy, .npz, .csv, .txt, .h5, .hdf5, .mat) and write front.npz, summary.md and figures.",
     )
     front.add_argument("demo_file", metavar="DEMO_FILE", help="demonstration file")
-    front.add_argument("--out", type=Path, required=True, help="run folder")
+    front.add_argument("--out", type=_out_dir, required=True, help="run folder")
     front.add_argument("--n", type=int, default=None,
                        help="resample to N points by arc length (default: keep)")
     front.add_argument("--index", type=int, default=0,
@@ -66,7 +67,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="print the metrics each experiment kind (or KIND) writes into "
                           "metrics.csv, which a sweep's report may name, and exit")
     run.add_argument("config", type=Path, metavar="CONFIG", help="YAML config")
-    run.add_argument("--out", type=Path, required=True, help="run folder")
+    run.add_argument("--out", type=_out_dir, required=True, help="run folder")
     run.add_argument("-q", "--quiet", action="store_true", help="print nothing")
     run.add_argument("--set", dest="overrides", action="append", default=[],
                      metavar="KEY=VALUE",
@@ -126,6 +127,14 @@ def _add_label_commands(sub) -> None:
     imp = io_sub.add_parser("import", help="append the answers of a JSON Lines file to a store")
     imp.add_argument("file", metavar="FILE", help="JSONL file written by export, - for stdin")
     imp.add_argument("--store", type=Path, required=True, help="label store (created if missing)")
+
+
+def _out_dir(text: str) -> Path:
+    """The type of a run folder's ``--out``: a non-empty path (``Path("")`` is ``.``)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("must name a run folder, got an empty path (it would "
+                                         "write the run into the working folder)")
+    return Path(text)
 
 
 def _port(text: str) -> int:
@@ -260,9 +269,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         from prefenvs.resources import find_config
 
         args.config = find_config(args.config)
+    for name in ("store", "config"):  # user paths resolve once, against the working folder
+        if isinstance(getattr(args, name, None), Path):
+            setattr(args, name, Path(os.path.abspath(getattr(args, name).expanduser())))
     from prefenvs.experiments.config import FrontConfig, validate_config
 
     try:
+        if args.command in ("demo", "front"):
+            from prefenvs.experiments.runs import check_out_dir
+
+            args.out = check_out_dir(args.out, create=True)
         if args.command == "demo":
             return _run_demo(args)
         if args.command == "front":

@@ -136,15 +136,30 @@ def run_experiment(path: str | Path, out_dir: str | Path, verbose: int = 1,
     resume and whose run holds labels): see
     :func:`prefenvs.experiments.runs.claim_run_folder`.
 
+    One process at a time owns the folder: the run holds ``<out>.lock`` from before it
+    looks at the folder until it returns (:func:`prefenvs.experiments.runs.lock_run_folder`),
+    and a folder holding a symbolic link is refused.
+
     Raises:
         ConfigError: invalid config, or a resumable kind's folder holds another config's run.
+        RunFolderError: ``out_dir`` cannot be a run folder (empty, a file, below a file,
+            uncreatable) or holds a symbolic link.
+        RunFolderBusy: another live process is running in ``out_dir``.
     """
-    from prefenvs.experiments.runs import claim_run_folder
+    from prefenvs.experiments.runs import (
+        check_out_dir,
+        claim_run_folder,
+        lock_run_folder,
+        refuse_links,
+    )
 
     kind, config = load_experiment_config(path, overrides)
-    state, aside = claim_run_folder(Path(out_dir), config, kind.resumable, fresh)
-    if verbose and aside is not None:
-        print(f"kept the earlier run in {aside}; starting over in {out_dir}")
-    elif verbose and state == "resume":
-        print(f"resuming the run in {out_dir} (--fresh starts over)")
-    return kind.runner(config, Path(out_dir), verbose)
+    out = check_out_dir(out_dir, create=True)
+    with lock_run_folder(out):
+        refuse_links(out)
+        state, aside = claim_run_folder(out, config, kind.resumable, fresh)
+        if verbose and aside is not None:
+            print(f"kept the earlier run in {aside}; starting over in {out}")
+        elif verbose and state == "resume":
+            print(f"resuming the run in {out} (--fresh starts over)")
+        return kind.runner(config, out, verbose)

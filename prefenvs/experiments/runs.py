@@ -10,7 +10,7 @@ from __future__ import annotations
 import contextlib
 import csv
 import os
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any, TypeVar
@@ -20,7 +20,10 @@ from pydantic import BaseModel
 from prefenvs.experiments.config import dump_config
 
 __all__ = [
+    "check_out_dir",
     "claim_run_folder",
+    "lock_run_folder",
+    "refuse_links",
     "die_with_parent",
     "move_aside",
     "map_runs",
@@ -35,9 +38,107 @@ __all__ = [
 T = TypeVar("T")
 
 
-def start_run_folder(out_dir: str | Path, config: BaseModel) -> Path:
-    """Create the run folder and write the resolved config into ``config.yaml``; returns it."""
+def check_out_dir(out_dir: str | os.PathLike, create: bool = False) -> Path:
+    """``out_dir`` as an absolute path, resolved once against the working folder.
+
+    Raises :class:`~oracles.errors.RunFolderError` saying why it cannot be a run folder.
+    Refused: an empty path (it would be the working folder itself), the filesystem root, a
+    path that exists and is not a folder, one below a file, and (``create``) one that cannot
+    be created (``/proc/x``, no permission).
+    """
+    from oracles.errors import RunFolderError
+
+    if not str(out_dir).strip():
+        raise RunFolderError("the run folder (--out) is empty; name a folder, e.g. runs/pebble")
+    out = Path(os.path.abspath(os.path.expanduser(os.fspath(out_dir))))
+    if out.parent == out:
+        raise RunFolderError(f"the run folder cannot be the filesystem root {out}")
+    if out.exists() and not out.is_dir():
+        raise RunFolderError(f"the run folder {out} exists and is not a folder")
+    for above in out.parents:
+        if above.exists():
+            if not above.is_dir():
+                raise RunFolderError(f"the run folder {out} lies below {above}, which is a "
+                                     "file, not a folder")
+            break
+    if create:
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+        except OSError as err:
+            raise RunFolderError(f"cannot create the run folder {out}: "
+                                 f"{err.strerror or err}") from None
+    return out
+
+
+def refuse_links(folder: Path) -> None:
+    """Raise :class:`~oracles.errors.RunFolderError` if ``folder`` or anything in it is a link.
+
+    A run writes, resumes from and deletes inside its folder; a planted link
+    (``summary.md -> ~/notes``, ``checkpoints/seed0 -> elsewhere``, ``labels.sqlite ->``
+    another study's store) would send those writes, deletions and answers outside it.
+    """
+    from oracles.errors import RunFolderError
+
+    if folder.is_symlink():
+        raise RunFolderError(f"the run folder {folder} is a symbolic link (to "
+                             f"{os.readlink(folder)}); give the real folder")
+    if not folder.is_dir():
+        return
+    for root, dirs, files in os.walk(folder):  # does not follow links
+        for name in dirs + files:
+            path = Path(root) / name
+            if path.is_symlink():
+                raise RunFolderError(
+                    f"the run folder {folder} holds a symbolic link {path} -> "
+                    f"{os.readlink(path)}; a run writes and deletes only inside its folder, so "
+                    "it refuses one that holds links: remove the link or choose another --out")
+
+
+@contextlib.contextmanager
+def lock_run_folder(out_dir: Path) -> Iterator[Path]:
+    """Hold an exclusive lock on ``<out_dir>.lock`` (beside the folder) while a run uses it.
+
+    The OS releases the lock when the process dies, so a crashed run never blocks its
+    resume. Sweeps' workers and ``prefenvs run`` take the same lock.
+
+    Raises:
+        RunFolderBusy: another live process holds the lock (its pid is named); nothing in the
+            folder was touched.
+    """
+    import fcntl
+
+    from oracles.errors import RunFolderBusy
+
     out = Path(out_dir)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    lock = out.with_name(out.name + ".lock")
+    with lock.open("a+") as fh:
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            fh.seek(0)
+            holder = fh.read().strip() or "unknown"
+            raise RunFolderBusy(f"{out} is in use by process {holder}; it was left untouched "
+                                "(wait for that run to end, or choose another --out)") from None
+        fh.seek(0)
+        fh.truncate()
+        fh.write(str(os.getpid()))
+        fh.flush()
+        try:
+            yield out
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
+
+
+def start_run_folder(out_dir: str | Path, config: BaseModel) -> Path:
+    """Create the run folder and write the resolved config into ``config.yaml``; returns it.
+
+    Raises:
+        RunFolderError: the folder or something in it is a symbolic link
+            (:func:`refuse_links`).
+    """
+    out = Path(out_dir)
+    refuse_links(out)
     out.mkdir(parents=True, exist_ok=True)
     dump_config(config, out / "config.yaml")
     return out

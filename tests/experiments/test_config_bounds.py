@@ -14,7 +14,6 @@ from prefenvs.elmap import budget
 from prefenvs.experiments.cli import main
 from prefenvs.experiments.config import (
     MAX_CONFIG_NODES,
-    FrontConfig,
     apply_overrides,
     load_config,
 )

@@ -9,11 +9,11 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
+from prefenvs.envs.actions import refuse_complex, reset_options
 from prefenvs.envs.cup_and_ball.model import CAMERAS, CupGeometry
 from prefenvs.envs.cup_and_ball.scoring import outcome_info
 from prefenvs.envs.cup_and_ball.simulator import CupAndBallSim
 from prefenvs.envs.cup_and_ball.start import load_start
-from prefenvs.envs.actions import refuse_complex, reset_options
 
 __all__ = ["CupAndBallEnv", "W_MAX"]
 
@@ -98,8 +98,7 @@ class CupAndBallEnv(gym.Env):
 
     def _check_action(self, action: Any, name: str = "action", *, batch: bool = False
                       ) -> np.ndarray:
-        """``action`` as (B, 5, 10) weights, refusing complex, a wrong size, NaN/inf or
-        |w| > W_MAX."""
+        """``action`` as (B, 5, 10) weights; refuses complex, wrong sizes, NaN/inf, |w| > W_MAX."""
         refuse_complex(action, "CupAndBall-v0", name)
         try:
             flat = np.asarray(action, dtype=float)

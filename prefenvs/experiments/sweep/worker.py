@@ -7,13 +7,14 @@ import os
 import socket
 import time
 import traceback
-from collections.abc import Iterator
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
+from oracles.errors import RunFolderBusy
 from prefenvs.experiments import registry as experiments
 from prefenvs.experiments.registry import ExperimentKind
+from prefenvs.experiments.runs import lock_run_folder
 from prefenvs.experiments.sweep.records import read_metrics
 
 RECORD_KEYS = ("run_id", "condition_index", "condition", "seed", "factors", "config_hash")
@@ -69,40 +70,17 @@ def execute_run(spec: dict[str, Any], sweep_dir: str) -> dict[str, Any]:
     run_dir = Path(sweep_dir) / record["run_dir"]
     run_dir.parent.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    with _claim(run_dir) as holder:
-        if holder is not None:
-            return record | {
-                "status": "failed", "metrics": {}, "traceback": None,
-                "error": f"RunFolderBusy: {record['run_dir']} is in use by process {holder}; "
-                         "it was left untouched (a worker of an earlier sweep still running?)",
-                "seconds": time.perf_counter() - start, "finished": _now(),
-                "host": socket.gethostname(), "pid": os.getpid()}
-        _keep_earlier_attempt(run_dir)
-        run_dir.mkdir()
-        return _run_in(run_dir, spec, record, start)
-
-
-@contextlib.contextmanager
-def _claim(run_dir: Path) -> Iterator[int | None]:
-    """Hold an exclusive lock on ``<run_dir>.lock``; yields None, or the pid holding it."""
-    import fcntl
-
-    lock = run_dir.with_name(run_dir.name + ".lock")
-    with lock.open("a+") as fh:
-        try:
-            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            fh.seek(0)
-            yield int(fh.read().strip() or -1)
-            return
-        fh.seek(0)
-        fh.truncate()
-        fh.write(str(os.getpid()))
-        fh.flush()
-        try:
-            yield None
-        finally:
-            fcntl.flock(fh, fcntl.LOCK_UN)
+    try:
+        with lock_run_folder(run_dir):
+            _keep_earlier_attempt(run_dir)
+            run_dir.mkdir()
+            return _run_in(run_dir, spec, record, start)
+    except RunFolderBusy as err:
+        return record | {
+            "status": "failed", "metrics": {}, "traceback": None,
+            "error": f"RunFolderBusy: {err} (a worker of an earlier sweep still running?)",
+            "seconds": time.perf_counter() - start, "finished": _now(),
+            "host": socket.gethostname(), "pid": os.getpid()}
 
 
 def _keep_earlier_attempt(run_dir: Path) -> None:
