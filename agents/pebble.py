@@ -769,6 +769,18 @@ class PEBBLE(FastSAC):
         super().dump_logs()
 
     # --------------------------------------------------------------------------- persistence
+    def _reward_generators(self) -> list[np.random.Generator]:
+        """The generators that shuffle reward training: the ensemble's, or each of a model's
+        ``ensembles`` (MOSAIC's, one per objective)."""
+        model = self.reward_model
+        return [e.rng for e in getattr(model, "ensembles", None) or [model] if e is not None]
+
+    def save(self, path: str | Path, exclude: Any = None, include: Any = None) -> None:
+        """Save as SB3 does, with the state of the reward training's generators, so that a
+        loaded model shuffles its minibatches as the saved one would have."""
+        self._reward_rng_states = [g.bit_generator.state for g in self._reward_generators()]
+        super().save(path, exclude=exclude, include=include)
+
     def _excluded_save_params(self) -> list[str]:
         return [*super()._excluded_save_params(), "teacher", "reward_model"]
 
@@ -811,6 +823,9 @@ class PEBBLE(FastSAC):
             **kwargs,
         )
         _check_teacher(teacher, model.feedback_schedule)
+        saved = getattr(model, "_reward_rng_states", None)  # None: saved before they were
+        for generator, state in zip(model._reward_generators(), saved or [], strict=False):
+            generator.bit_generator.state = state
         return model
 
     def load_replay_buffer(self, path: str | Path, truncate_last_traj: bool = True) -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import warnings
 from typing import Any
 
 from oracles.context import uses_true_reward
@@ -35,6 +36,12 @@ class RecordingTeacher(AnswersEveryKind, UsesLabelStore):
             ``teacher_id`` (a person's ``human:<id>``; a replay's original teacher), read
             after each answer so it may change per answer, or else ``type(inner).__name__``.
         session: session recorded with each new query (e.g. the run id); None for none.
+        reuse_answers: if True, a query whose answer the store already holds (the same content
+            id: a resumed run asking again what it asked before a crash) gets that answer back
+            and nothing new is recorded. A person is not asked again; a simulated teacher
+            (:func:`oracles.context.uses_true_reward`) is run on it unrecorded, so that its
+            random stream advances as it did the first time (a differing answer warns, and the
+            stored one is kept: the store is the record).
     """
 
     def __init__(
@@ -44,6 +51,7 @@ class RecordingTeacher(AnswersEveryKind, UsesLabelStore):
         teacher_id: str | None = None,
         *,
         session: str | None = None,
+        reuse_answers: bool = False,
     ):
         if teacher_id is not None and (not isinstance(teacher_id, str) or not teacher_id):
             raise ValueError(f"teacher_id must be a non-empty str or None, got {teacher_id!r}")
@@ -54,6 +62,8 @@ class RecordingTeacher(AnswersEveryKind, UsesLabelStore):
         self._open_store(store)  # self.store: where queries and answers go
         self.session = session
         """Session recorded with each new query."""
+        self.reuse_answers = bool(reuse_answers)
+        """Whether an answer already stored for a query is returned instead of asking."""
 
     @property
     def teacher_id(self) -> str:
@@ -81,6 +91,15 @@ class RecordingTeacher(AnswersEveryKind, UsesLabelStore):
             )
         method = teacher_method(self.inner, query)
         query_id = self.store.add_query(query, session=self.session)
+        stored = self.store.latest_answer(query_id) if self.reuse_answers else None
+        if stored is not None:
+            if (uses_true_reward(self.inner)
+                    and method(query).to_payload() != stored.answer.to_payload()):
+                warnings.warn(
+                    f"{type(self.inner).__name__} answered query {query_id} differently from "
+                    "its stored answer; the stored one is kept (the resumed run may differ "
+                    "from an uninterrupted one from here)", RuntimeWarning, stacklevel=3)
+            return stored.answer
         answer = method(query)
         try:
             check_answer(query, answer)

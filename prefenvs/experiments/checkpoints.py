@@ -1,29 +1,46 @@
-"""Checkpoints of learning runs, so that a crashed run resumes and no answer is asked twice.
+"""Checkpoints of learning runs, so that a crashed run resumes where an uninterrupted one would be.
 
 A checkpoint is a folder ``ckpt-<timestep>/`` holding the SB3 model (``model.zip``: policy,
-critic, reward ensemble, counters, labelled pairs), its replay buffer (``buffer.pkl``) and the
-runner's own state (``state.json``: evaluation rows so far). ``latest`` names the newest
-complete one; it is replaced atomically (``os.replace``) only after that folder is written,
-so a crash while saving leaves the previous checkpoint in force. ``done.json`` marks a run
-that finished, with its result.
+critic, reward ensemble, counters, labelled pairs, the last observation), its replay buffer
+(``buffer.pkl``), the random states and the training env (``runtime.pkl``,
+:mod:`prefenvs.experiments.random_state`) and the runner's own state (``state.json``:
+evaluation rows so far). It is written between two env steps (at the start of SB3's next
+rollout, after the gradient steps of the last one), so that nothing of a step is half in it.
+``latest`` names the newest complete one; it is replaced atomically (``os.replace``) only
+after that folder is written, so a crash while saving leaves the previous checkpoint in force.
+``done.json`` marks a run that finished, with its result.
 
-The answers a teacher gave after the last checkpoint are not lost: they are in the run's label
-store, and :func:`answered_since` reads them back for :meth:`agents.PEBBLE.resume_round`.
+The answers a teacher gave after the last checkpoint (or before the first) are not lost: they
+are in the run's label store. The resumed run replays the steps from its checkpoint, asks the
+very queries it asked before, and its teacher, a :class:`~oracles.RecordingTeacher` with
+``reuse_answers=True``, answers them from the store: no query is asked twice, no round is
+skipped or cut short, and the run ends as an uninterrupted one ends
+(``tests/experiments/test_resume.py``).
 """
 
 from __future__ import annotations
 
 import json
 import os
+import pickle
 import shutil
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from oracles.labels.store import LabelStore
-from oracles.queries import Comparison, ComparisonAnswer
+from prefenvs.experiments import random_state
 
-__all__ = ["LearningCheckpoint", "answered_since", "checkpoint_callback", "start_or_resume",
+__all__ = ["LearningCheckpoint", "checkpoint_callback", "reached_step", "start_or_resume",
            "step_checkpoint_callback"]
+
+_REACHED: list[int] = []
+"""The env step the latest learning run of this process has reached (a one-element list)."""
+
+
+def reached_step() -> int | None:
+    """The env step that the learning run of this process got to last (None: none ran here),
+    for the message of an interrupted run; runs in worker processes are not seen."""
+    return _REACHED[0] if _REACHED else None
 
 
 class LearningCheckpoint:
@@ -47,8 +64,13 @@ class LearningCheckpoint:
         path = self.folder / self._pointer.read_text().strip()
         return path if (path / "state.json").is_file() else None
 
-    def save(self, model: Any, state: dict[str, Any]) -> Path:
+    def save(self, model: Any, state: dict[str, Any], teacher: Any = None,
+             envs: Sequence[Any] = ()) -> Path:
         """Write a checkpoint of ``model`` (an SB3 off-policy model) and ``state`` (JSON).
+
+        Call it between env steps (:func:`checkpoint_callback` does). ``teacher`` and ``envs``
+        (evaluation envs) have their random generators saved too
+        (:func:`prefenvs.experiments.random_state.capture`).
 
         Returns:
             The new checkpoint folder; older ones are removed once it is in force.
@@ -60,6 +82,10 @@ class LearningCheckpoint:
         partial.mkdir(parents=True)
         model.save(partial / "model.zip")
         model.save_replay_buffer(partial / "buffer.pkl")
+        import cloudpickle
+
+        with (partial / "runtime.pkl").open("wb") as fh:
+            cloudpickle.dump(random_state.capture(model, teacher, envs), fh)
         (partial / "state.json").write_text(json.dumps(state))
         shutil.rmtree(target, ignore_errors=True)
         partial.rename(target)
@@ -71,12 +97,15 @@ class LearningCheckpoint:
                 shutil.rmtree(old, ignore_errors=True)
         return target
 
-    def load(self, cls: Any, env: Any, teacher: Any = None, **load_kwargs: Any
-             ) -> tuple[Any, dict[str, Any]]:
+    def load(self, cls: Any, env: Any, teacher: Any = None, envs: Sequence[Any] = (),
+             **load_kwargs: Any) -> tuple[Any, dict[str, Any]]:
         """The model of the newest checkpoint (with its replay buffer) and the runner state.
 
         ``teacher`` is attached to a learner that asks one (PEBBLE, MOSAIC); None for plain
-        SAC. ``load_kwargs`` go to ``cls.load`` (e.g. ``device``).
+        SAC. The model gets the training env saved with the checkpoint, mid-episode as it was
+        (``env`` is closed then), or ``env`` when none could be saved; the random states of the
+        model, ``teacher`` and ``envs`` are put back as they were saved. ``load_kwargs`` go to
+        ``cls.load`` (e.g. ``device``).
 
         Raises:
             FileNotFoundError: if there is no complete checkpoint.
@@ -86,8 +115,15 @@ class LearningCheckpoint:
             raise FileNotFoundError(f"no complete checkpoint in {self.folder}")
         if teacher is not None:
             load_kwargs["teacher"] = teacher
+        with (path / "runtime.pkl").open("rb") as fh:
+            runtime = pickle.load(fh)
+        if runtime["env"] is not None:
+            env.close()
+            env = pickle.loads(runtime["env"])
+            load_kwargs["force_reset"] = False  # go on with the episode where it was
         model = cls.load(path / "model.zip", env=env, **load_kwargs)
         model.load_replay_buffer(path / "buffer.pkl")
+        random_state.restore(runtime, model, teacher, envs)
         return model, json.loads((path / "state.json").read_text())
 
     def finish(self, result: dict[str, Any]) -> None:
@@ -103,53 +139,23 @@ class LearningCheckpoint:
         return json.loads(done.read_text()) if done.is_file() else None
 
 
-def answered_since(store: str | Path, session: str, round_index: int,
-                   kind: str | None = "comparison") -> list[tuple[Comparison, ComparisonAnswer]]:
-    """The queries of ``session`` asked in round ``round_index`` or later, with answers.
-
-    Queries carry their round in ``context["round"]`` (PEBBLE and MOSAIC put it there). The
-    latest answer of each is returned, in the order the queries were stored; a query that was
-    never answered (the crash came first) is left out.
-
-    Args:
-        store: the run's label store.
-        session: the session its queries were recorded under (``seed-<S>``).
-        round_index: the first round that the checkpoint does not contain.
-        kind: only queries of this kind (default "comparison"); None for every kind (a
-            learner asking ratings or choices, :mod:`prefenvs.experiments.feedback_kinds`).
-    """
-    path = Path(store)
-    if not path.is_file():
-        return []
-    out = []
-    with LabelStore(path, create=False) as labels:
-        for query in labels.queries(kind=kind, session=session):
-            if int(query.context.get("round", -1)) < round_index:
-                continue
-            stored = labels.latest_answer(query.query_id)
-            if stored is not None:
-                out.append((query, stored.answer))
-    return out
-
-
 def start_or_resume(checkpoint: LearningCheckpoint, cls: Any, env: Any, teacher: Any,
-                    store: str | Path, session: str, build: Any,
-                    kind: str | None = "comparison", **load_kwargs: Any
+                    build: Any, envs: Sequence[Any] = (), **load_kwargs: Any
                     ) -> tuple[Any, dict[str, Any]]:
     """The model of a learning run: resumed from its last checkpoint, or new.
 
-    A resumed model gets the answers given since its checkpoint
-    (:meth:`agents.PEBBLE.resume_round`), so the teacher is asked nothing twice.
+    Either way the run asks again, from its checkpoint (or from its start), the queries it
+    asked before it was stopped; ``teacher`` must answer them from the run's store (a
+    :class:`~oracles.RecordingTeacher` with ``reuse_answers=True``), so that nobody is asked
+    twice.
 
     Args:
         checkpoint: the run's checkpoints.
         cls: the learner class (PEBBLE, MOSAIC), for ``cls.load``.
-        env: the environment to attach.
+        env: the environment to attach (replaced by the checkpoint's own when it has one).
         teacher: the (recording) teacher to attach.
-        store: the run's label store.
-        session: the session the run's queries are recorded under.
         build: ``build() -> model``, called for a new run.
-        kind: the query kind the run asks (:func:`answered_since`; None: every kind).
+        envs: other envs whose random generators the checkpoint keeps (evaluation envs).
         **load_kwargs: passed to ``cls.load`` (e.g. ``device``).
 
     Returns:
@@ -157,35 +163,38 @@ def start_or_resume(checkpoint: LearningCheckpoint, cls: Any, env: Any, teacher:
     """
     if checkpoint.latest() is None:
         return build(), {}
-    model, state = checkpoint.load(cls, env, teacher, **load_kwargs)
-    model.resume_round(answered_since(store, session, model.rounds, kind))
-    return model, state
+    return checkpoint.load(cls, env, teacher, envs, **load_kwargs)
 
 
 def _saving_callback(checkpoint: LearningCheckpoint, state: Any, progress: Any,
-                     every: int) -> Any:
-    """An SB3 callback that checkpoints as ``progress(model)`` advances.
+                     every: int, teacher: Any, envs: Sequence[Any]) -> Any:
+    """An SB3 callback that checkpoints each time ``progress(model)`` passes a multiple of
+    ``every``.
 
-    It saves whenever ``progress(model)`` has grown by ``every`` since the last save (or since
-    training started).
+    It saves at the start of a rollout, i.e. between env steps and after the gradient steps of
+    the last one, so that a checkpoint holds whole steps only; a run resumed from it saves at
+    the same steps as an uninterrupted one.
     """
     from stable_baselines3.common.callbacks import BaseCallback
 
     class SaveCheckpoint(BaseCallback):
         def _on_training_start(self) -> None:
-            self.saved_at = progress(self.model)
+            self.saved_at = progress(self.model) // every
+
+        def _on_rollout_start(self) -> None:
+            if progress(self.model) // every > self.saved_at:
+                checkpoint.save(self.model, state(), teacher, envs)
+                self.saved_at = progress(self.model) // every
 
         def _on_step(self) -> bool:
-            if progress(self.model) >= self.saved_at + every:
-                checkpoint.save(self.model, state())
-                self.saved_at = progress(self.model)
+            _REACHED[:] = [int(self.model.num_timesteps)]
             return True
 
     return SaveCheckpoint()
 
 
 def step_checkpoint_callback(checkpoint: LearningCheckpoint, every_steps: int,
-                             state: Any) -> Any:
+                             state: Any, teacher: Any = None, envs: Sequence[Any] = ()) -> Any:
     """An SB3 callback that checkpoints every ``every_steps`` env steps.
 
     For a learner without feedback rounds, e.g. SAC on the true reward.
@@ -194,17 +203,23 @@ def step_checkpoint_callback(checkpoint: LearningCheckpoint, every_steps: int,
         checkpoint: where to save.
         every_steps: env steps between checkpoints (>= 1).
         state: ``state() -> dict``, the runner state to save with the model (JSON).
+        teacher: the teacher whose generators are saved (None: none).
+        envs: other envs whose generators are saved (evaluation envs).
     """
-    return _saving_callback(checkpoint, state, lambda model: model.num_timesteps, every_steps)
+    return _saving_callback(checkpoint, state, lambda model: model.num_timesteps, every_steps,
+                            teacher, envs)
 
 
 def checkpoint_callback(checkpoint: LearningCheckpoint, every_rounds: int,
-                        state: Any) -> Any:
+                        state: Any, teacher: Any = None, envs: Sequence[Any] = ()) -> Any:
     """An SB3 callback that checkpoints after every ``every_rounds`` feedback rounds.
 
     Args:
         checkpoint: where to save.
         every_rounds: feedback rounds between checkpoints (>= 1).
         state: ``state() -> dict``, the runner state to save with the model (JSON).
+        teacher: the teacher whose generators are saved (None: none).
+        envs: other envs whose generators are saved (evaluation envs).
     """
-    return _saving_callback(checkpoint, state, lambda model: model.rounds, every_rounds)
+    return _saving_callback(checkpoint, state, lambda model: model.rounds, every_rounds,
+                            teacher, envs)

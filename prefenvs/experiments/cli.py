@@ -286,6 +286,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except PrefenvsError as err:
         print(f"prefenvs {args.command}: error: {err}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # Ctrl-C: one line, and the shell's status for SIGINT
+        if args.command not in ("run", "sweep"):
+            raise
+        from prefenvs.experiments.checkpoints import reached_step
+
+        step = reached_step()
+        where = "" if step is None else f" at step {step}"
+        print(f"interrupted{where}; run the same command again to resume", file=sys.stderr)
+        return 130
     raise AssertionError(f"unhandled command {args.command}")  # argparse guarantees one
 
 

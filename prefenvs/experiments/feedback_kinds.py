@@ -25,8 +25,8 @@ kind (:func:`measured_seconds`).
 n, mean normalized return with its 95 % CI, person-seconds; rank-sum tests of each kind against
 comparisons at every budget), ``normalized_return.png`` (against queries and against
 person-seconds) and ``summary.md``. A re-run into DIR resumes: finished runs are kept, the
-others continue from their last checkpoint, and answers given since are read back from
-``labels.sqlite`` (:meth:`agents.PEBBLE.resume_round`), so no query is asked twice.
+others continue from their last checkpoint and ask again what they asked since, answered from
+``labels.sqlite``, so that no query is asked twice (:mod:`prefenvs.experiments.checkpoints`).
 """
 
 from __future__ import annotations
@@ -275,8 +275,8 @@ def _train_one(data: dict[str, Any], task_index: int, kind: str, budget: int, se
             eps_skip=t.eps_skip, eps_equal=t.eps_equal, rng=seed,
             rating_range=None if task.rating_range is None else tuple(task.rating_range))
     store = Path(out_dir) / "labels.sqlite"
-    recorder = _people(config, task, store, session) or RecordingTeacher(teacher, store,
-                                                                   session=session)
+    recorder = _people(config, task, store, session) or RecordingTeacher(
+        teacher, store, session=session, reuse_answers=True)
     settings = {**config.pebble.model_dump(), "max_feedback": budget,
                 "reward_batch": budget // config.rounds}
     common = dict(**settings, **sac, policy_kwargs={"net_arch": net_arch}, seed=seed,
@@ -290,14 +290,14 @@ def _train_one(data: dict[str, Any], task_index: int, kind: str, budget: int, se
                       feedback_k=config.feedback_k, rating_classes=config.rating_classes,
                       **common)
 
-    model, _ = start_or_resume(checkpoint, learner, env, recorder, store, session, build,
-                               kind=None, device=config.sac.device)
+    model, _ = start_or_resume(checkpoint, learner, env, recorder, build,
+                               device=config.sac.device)
     model.set_logger(run_logger(Path(out_dir) / "logs" / name / (
         f"resumed-at-{model.num_timesteps}" if model.num_timesteps else ""), verbose))
     remaining = config.total_timesteps - model.num_timesteps
     if remaining > 0:
         model.learn(remaining, reset_num_timesteps=model.num_timesteps == 0, callback=[
-            checkpoint_callback(checkpoint, config.checkpoint_rounds, lambda: {})])
+            checkpoint_callback(checkpoint, config.checkpoint_rounds, lambda: {}, recorder)])
     ret = _evaluate(lambda o: model.predict(o, deterministic=True)[0], eval_env,
                     config.eval_episodes, 20_000 + seed)
     if config.answered_by != "web":  # the page stays up for the next run
@@ -345,7 +345,7 @@ def _people(config: FeedbackKindsConfig, task: FeedbackTaskConfig, store: Path,
 
         return RecordingTeacher(TerminalTeacher(labeller=config.labeller,
                                                 render=_clip_renderer(task)), store,
-                                session=session)
+                                session=session, reuse_answers=True)
     return None
 
 

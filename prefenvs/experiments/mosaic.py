@@ -190,7 +190,8 @@ def _train_one(data: dict[str, Any], task_index: int, condition: str, seed: int,
             highlight_fraction=t.highlight_fraction, max_reasons=t.max_reasons, seed=seed,
         )
     store = Path(out_dir) / "labels.sqlite"
-    recorder = RecordingTeacher(teacher, store, session=session)  # the teacher's own id
+    recorder = RecordingTeacher(teacher, store, session=session,  # the teacher's own id
+                                reuse_answers=True)
     sac = config.sac.model_dump()
     net_arch = sac.pop("net_arch")
     common = dict(**config.pebble.model_dump(), **sac, policy_kwargs={"net_arch": net_arch},
@@ -204,7 +205,7 @@ def _train_one(data: dict[str, Any], task_index: int, condition: str, seed: int,
         return MOSAIC("MlpPolicy", env, recorder, features=features, **settings,
                       **config.mosaic.model_dump(), **common)
 
-    model, state = start_or_resume(checkpoint, learner, env, recorder, store, session, build)
+    model, state = start_or_resume(checkpoint, learner, env, recorder, build)
     rows: list[dict[str, Any]] = state.get("rows", [])
     logs = Path(out_dir) / "logs" / run_name
     if model.num_timesteps:
@@ -231,7 +232,7 @@ def _train_one(data: dict[str, Any], task_index: int, condition: str, seed: int,
     if remaining > 0:
         model.learn(remaining, reset_num_timesteps=model.num_timesteps == 0, callback=[
             Evaluate(), checkpoint_callback(checkpoint, config.checkpoint_rounds,
-                                            lambda: {"rows": rows})])
+                                            lambda: {"rows": rows}, recorder)])
     seconds = time.perf_counter() - start
     if not rows or rows[-1]["timestep"] != config.total_timesteps:
         evaluate(config.total_timesteps)

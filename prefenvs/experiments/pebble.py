@@ -9,9 +9,10 @@ seed), ``metrics.csv`` (true evaluation return, and success rate where the env r
 (``sac_seed<S>.zip``), the curve PEBBLE is read against.
 
 A re-run into the same DIR resumes: finished seeds are taken as they are, the others continue
-from their last checkpoint (``checkpoints/seed<S>``, written after every feedback round), and
-the answers given after it are read back from ``labels.sqlite``
-(:meth:`agents.PEBBLE.resume_round`), so the teacher is never asked a query twice.
+from their last checkpoint (``checkpoints/seed<S>``, written after every feedback round) and
+ask again what they asked after it, answered from ``labels.sqlite``, so that the teacher is
+never asked a query twice and the run ends as an uninterrupted one ends
+(:mod:`prefenvs.experiments.checkpoints`).
 ``prefenvs run --fresh`` starts over and keeps the old folder as ``DIR.attempt-<n>``.
 """
 
@@ -149,9 +150,10 @@ class PebbleConfig(StrictModel):
     torch_threads: int = Field(1, ge=1)
     """Torch threads per process (1 is fastest for these small networks on shared cores)."""
     checkpoint_rounds: int = Field(1, ge=1)
-    """Feedback rounds between checkpoints (model, replay buffer, evaluations so far), from
-    which a re-run into the same folder resumes; answers given after the last checkpoint are
-    read back from ``labels.sqlite``, so no query is asked twice."""
+    """Feedback rounds between checkpoints (model, replay buffer, env, random states,
+    evaluations so far), from which a re-run into the same folder resumes; the queries asked
+    again after the last checkpoint are answered from ``labels.sqlite``, so none is asked
+    twice."""
     sac_baseline: bool = False
     """Also train SAC on the true reward for every seed (the same SAC settings and steps;
     checkpointed every ``pebble.num_interact`` steps)."""
@@ -242,15 +244,15 @@ def _train_one(config_data: dict[str, Any], seed: int, out_dir: str, verbose: in
     )
     session = f"seed-{seed}"
     recorder = RecordingTeacher(teacher, out / "labels.sqlite", teacher_id=teacher.teacher_id,
-                                session=session)
+                                session=session, reuse_answers=True)
     sac = config.sac.model_dump()
     net_arch = sac.pop("net_arch")
     model, state = start_or_resume(
-        checkpoint, PEBBLE, env, recorder, out / "labels.sqlite", session,
+        checkpoint, PEBBLE, env, recorder,
         lambda: PEBBLE("MlpPolicy", env, recorder, **config.pebble.model_dump(), **sac,
                        policy_kwargs={"net_arch": net_arch}, seed=seed,
                        verbose=max(0, verbose - 1)),
-        device=config.sac.device)
+        envs=[eval_env], device=config.sac.device)
     rows: list[dict[str, Any]] = state.get("rows", [])
     logs = out / "logs" / f"seed{seed}"
     if model.num_timesteps:
@@ -263,7 +265,7 @@ def _train_one(config_data: dict[str, Any], seed: int, out_dir: str, verbose: in
         model.learn(remaining, callback=[
             _evaluation_callback(config, seed, "pebble", eval_env, rows),
             checkpoint_callback(checkpoint, config.checkpoint_rounds,
-                                lambda: {"rows": rows})],
+                                lambda: {"rows": rows}, recorder, [eval_env])],
                     reset_num_timesteps=model.num_timesteps == 0)
     seconds = time.perf_counter() - start
     model.logger.dump(model.num_timesteps)  # last values, even when shorter than log_interval
@@ -314,7 +316,7 @@ def _train_sac(config: PebbleConfig, seed: int, out: Path, verbose: int,
     net_arch = sac.pop("net_arch")
     core, precision = sac.pop("sac_core"), sac.pop("sac_precision")
     if checkpoint.latest() is not None:
-        model, state = checkpoint.load(FastSAC, env, device=config.sac.device)
+        model, state = checkpoint.load(FastSAC, env, envs=[eval_env], device=config.sac.device)
     else:
         model = FastSAC("MlpPolicy", env, core=core, precision=precision, **sac,
                         policy_kwargs={"net_arch": net_arch}, seed=seed,
@@ -331,7 +333,7 @@ def _train_sac(config: PebbleConfig, seed: int, out: Path, verbose: int,
         model.learn(remaining, callback=[
             _evaluation_callback(config, seed, "sac", eval_env, rows),
             step_checkpoint_callback(checkpoint, config.pebble.num_interact,
-                                     lambda: {"rows": rows})],
+                                     lambda: {"rows": rows}, envs=[eval_env])],
                     reset_num_timesteps=model.num_timesteps == 0)
     seconds = time.perf_counter() - start
     model.logger.dump(model.num_timesteps)
