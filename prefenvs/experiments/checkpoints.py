@@ -24,6 +24,7 @@ import json
 import os
 import pickle
 import shutil
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -115,15 +116,22 @@ class LearningCheckpoint:
             raise FileNotFoundError(f"no complete checkpoint in {self.folder}")
         if teacher is not None:
             load_kwargs["teacher"] = teacher
-        with (path / "runtime.pkl").open("rb") as fh:
-            runtime = pickle.load(fh)
-        if runtime["env"] is not None:
+        runtime = None
+        if (path / "runtime.pkl").is_file():
+            with (path / "runtime.pkl").open("rb") as fh:
+                runtime = pickle.load(fh)
+        else:
+            warnings.warn(f"{path} holds no random states (written by an older prefenvs): the "
+                          "run resumes, but not exactly as it would have gone on",
+                          RuntimeWarning, stacklevel=2)
+        if runtime is not None and runtime["env"] is not None:
             env.close()
             env = pickle.loads(runtime["env"])
             load_kwargs["force_reset"] = False  # go on with the episode where it was
         model = cls.load(path / "model.zip", env=env, **load_kwargs)
         model.load_replay_buffer(path / "buffer.pkl")
-        random_state.restore(runtime, model, teacher, envs)
+        if runtime is not None:
+            random_state.restore(runtime, model, teacher, envs)
         return model, json.loads((path / "state.json").read_text())
 
     def finish(self, result: dict[str, Any]) -> None:

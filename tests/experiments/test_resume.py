@@ -184,7 +184,7 @@ def test_a_finished_run_is_kept_and_fresh_starts_over_beside_it(tmp_path, uninte
         assert store.count() == 8  # two rounds, at steps 100 and 150
 
 
-def test_a_mosaic_run_resumes_from_its_answers(tmp_path, monkeypatch):
+def test_a_mosaic_run_resumes_from_its_answers_as_if_never_stopped(tmp_path, monkeypatch):
     from oracles import MultiObjectiveTeacher
 
     path = tmp_path / "mosaic.yaml"
@@ -198,6 +198,13 @@ def test_a_mosaic_run_resumes_from_its_answers(tmp_path, monkeypatch):
         "sac": {"learning_starts": 32, "batch_size": 16, "net_arch": [16], "buffer_size": 1000},
         "eval_freq": 100, "eval_episodes": 1,
     }))
+
+    def outcome(out):
+        with LabelStore(out / "labels.sqlite", create=False) as store:
+            answers = [(a.query_id, a.teacher, a.answer.to_payload()) for a in store.answers()]
+        return answers, (out / "metrics.csv").read_text()
+
+    run_experiment(path, tmp_path / "straight", verbose=0)
     compare = MultiObjectiveTeacher.compare
     calls = {"n": 0}
 
@@ -213,8 +220,8 @@ def test_a_mosaic_run_resumes_from_its_answers(tmp_path, monkeypatch):
         run_experiment(path, out, verbose=0)
     calls["n"] = -10**6
     run_experiment(path, out, verbose=0)
-    with LabelStore(out / "labels.sqlite", create=False) as store:
-        answers = store.answers()
+    answers, metrics = outcome(out)
     assert len(answers) == 6
-    assert max(collections.Counter(a.query_id for a in answers).values()) == 1
-    assert {a.teacher for a in answers} == {"MultiObjectiveTeacher"}
+    assert max(collections.Counter(a[0] for a in answers).values()) == 1
+    assert {a[1] for a in answers} == {"MultiObjectiveTeacher"}
+    assert (answers, metrics) == outcome(tmp_path / "straight")  # texts and returns alike
