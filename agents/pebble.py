@@ -770,14 +770,18 @@ class PEBBLE(FastSAC):
 
     # --------------------------------------------------------------------------- persistence
     def _reward_generators(self) -> list[np.random.Generator]:
-        """The generators that shuffle reward training: the ensemble's, or each of a model's
-        ``ensembles`` (MOSAIC's, one per objective)."""
+        """The generators that shuffle reward training.
+
+        The ensemble's, or each of a model's ``ensembles`` (MOSAIC's, one per objective).
+        """
         model = self.reward_model
         return [e.rng for e in getattr(model, "ensembles", None) or [model] if e is not None]
 
     def save(self, path: str | Path, exclude: Any = None, include: Any = None) -> None:
-        """Save as SB3 does, with the state of the reward training's generators, so that a
-        loaded model shuffles its minibatches as the saved one would have."""
+        """Save as SB3 does, with the state of the reward training's generators.
+
+        A loaded model then shuffles its minibatches as the saved one would have.
+        """
         self._reward_rng_states = [g.bit_generator.state for g in self._reward_generators()]
         super().save(path, exclude=exclude, include=include)
 

@@ -39,8 +39,10 @@ _REACHED: list[int] = []
 
 
 def reached_step() -> int | None:
-    """The env step that the learning run of this process got to last (None: none ran here),
-    for the message of an interrupted run; runs in worker processes are not seen."""
+    """The env step that the learning run of this process got to last (None: none ran here).
+
+    For the message of an interrupted run; runs in worker processes are not seen.
+    """
     return _REACHED[0] if _REACHED else None
 
 
@@ -176,8 +178,7 @@ def start_or_resume(checkpoint: LearningCheckpoint, cls: Any, env: Any, teacher:
 
 def _saving_callback(checkpoint: LearningCheckpoint, state: Any, progress: Any,
                      every: int, teacher: Any, envs: Sequence[Any]) -> Any:
-    """An SB3 callback that checkpoints each time ``progress(model)`` passes a multiple of
-    ``every``.
+    """An SB3 callback that checkpoints whenever ``progress(model)`` passes a multiple of every.
 
     It saves at the start of a rollout, i.e. between env steps and after the gradient steps of
     the last one, so that a checkpoint holds whole steps only; a run resumed from it saves at

@@ -1,5 +1,6 @@
-"""The state a checkpoint keeps beyond SB3's files, so that a resumed run takes the very steps
-an uninterrupted one takes.
+"""The state a checkpoint keeps beyond SB3's files, so that a resumed run goes on exactly.
+
+With it a resumed run takes the very steps an uninterrupted one takes.
 
 SB3's ``model.zip`` holds the networks, optimizers, counters and the last observation, and its
 replay-buffer pickle the transitions; neither holds the random generators that the next steps

@@ -136,6 +136,9 @@ def map_runs(fn: Callable[..., T], tasks: Sequence[tuple], workers: int | None =
         workers: processes (None: min(len(tasks), #cores)); 1 runs in this process, which keeps
             tracebacks and debuggers simple.
         progress: the label of a tqdm progress bar over the runs (None: no bar).
+
+    On Ctrl-C (KeyboardInterrupt) the pool's workers are ended and no queued run starts; the
+    KeyboardInterrupt goes on to the caller.
     """
     from tqdm.auto import tqdm
 
@@ -151,9 +154,16 @@ def map_runs(fn: Callable[..., T], tasks: Sequence[tuple], workers: int | None =
         with ProcessPoolExecutor(max_workers=n, initializer=die_with_parent) as pool:
             futures = [pool.submit(fn, *task) for task in tasks]
             results = []
-            for future in futures:
-                results.append(future.result())
-                bar.update()
+            try:
+                for future in futures:
+                    results.append(future.result())
+                    bar.update()
+            except KeyboardInterrupt:  # Ctrl-C: no queued run may start after it
+                workers = list((getattr(pool, "_processes", None) or {}).values())
+                pool.shutdown(wait=False, cancel_futures=True)
+                for process in workers:  # Python 3.14 has pool.terminate_workers()
+                    process.terminate()  # a run stopped anywhere resumes
+                raise
             return results
     finally:
         bar.close()

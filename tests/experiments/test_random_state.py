@@ -40,8 +40,9 @@ def test_random_states_come_back_after_they_were_drawn_on(tmp_path):
     evaluation.reset(seed=2)
 
     def draws():
-        return (random.random(), np.random.rand(), float(th.rand(1)), model.action_space.sample().tolist(),
-                evaluation.reset()[0].tolist(), teacher.rng.random())
+        return (random.random(), np.random.rand(), float(th.rand(1)),
+                model.action_space.sample().tolist(), evaluation.reset()[0].tolist(),
+                teacher.rng.random())
 
     saved = capture(model, teacher, [evaluation])
     first = draws()

@@ -4,6 +4,7 @@ round skipped, the same final parameters; --fresh starts over and keeps the old 
 
 import collections
 import csv
+import os
 import shutil
 import signal
 import subprocess
@@ -225,3 +226,22 @@ def test_a_mosaic_run_resumes_from_its_answers_as_if_never_stopped(tmp_path, mon
     assert max(collections.Counter(a[0] for a in answers).values()) == 1
     assert {a[1] for a in answers} == {"MultiObjectiveTeacher"}
     assert (answers, metrics) == outcome(tmp_path / "straight")  # texts and returns alike
+
+
+POOL = """
+import os, sys
+from prefenvs.experiments.runs import map_runs
+print("started", file=sys.stderr, flush=True)
+map_runs(os.system, [(f"sleep 2 && touch {i}.done",) for i in range(6)], workers=2)
+"""
+
+
+def test_ctrl_c_of_a_pool_starts_no_further_run(tmp_path):
+    proc = subprocess.Popen([sys.executable, "-c", POOL], cwd=tmp_path, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True)
+    assert proc.stderr.readline().strip() == "started"
+    time.sleep(1.0)  # two runs are under way, four wait
+    os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C does
+    proc.communicate(timeout=120)
+    assert proc.returncode != 0  # KeyboardInterrupt
+    assert sorted(p.name for p in tmp_path.glob("*.done")) == []  # no run went on or started
