@@ -29,7 +29,8 @@ TINY = {
     "teacher": {"preset": "mistake"},  # a teacher that draws random numbers: its rng matters
     "pebble": {"max_feedback": 16, "reward_batch": 4, "num_interact": 50, "segment_len": 10,
                "unsup_steps": 50, "large_batch": 2, "reward_hidden": [8], "reward_max_epochs": 3},
-    "sac": {"learning_starts": 50, "batch_size": 16, "net_arch": [8], "buffer_size": 1000},
+    "sac": {"learning_starts": 50, "batch_size": 16, "net_arch": [8], "buffer_size": 1000,
+            "device": "cpu"},  # the guarantee is the CPU's: CUDA kernels are not bit-stable
     "eval_freq": 150,
     "eval_episodes": 1,
     "workers": 1,
