@@ -21,9 +21,10 @@ $(STAMP): pyproject.toml | $(BIN)/python
 demo: $(STAMP)
 	$(BIN)/prefenvs demo --out $(OUT)
 
-# -n auto: one pytest-xdist worker per core (tests/conftest.py gives each one torch thread)
+# -n auto: one pytest-xdist worker per core (tests/conftest.py gives each one torch thread);
+# loadgroup keeps the files with an expensive module fixture on one worker each
 test: $(STAMP) browser
-	$(BIN)/python -m pytest -q -n auto
+	$(BIN)/python -m pytest -q -n auto --dist loadgroup
 
 # The labelling page's tests drive Debian's Chromium; install it when missing (fails loudly
 # without apt, so CI never skips the browser test silently).

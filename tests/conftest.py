@@ -31,6 +31,26 @@ def pytest_configure(config: pytest.Config) -> None:
         setattr(config, _OWN_BASETEMP, config.option.basetemp)
 
 
+SHARED_MODULE_FIXTURES = (
+    "agents/mosaic/test_agent.py", "agents/text/test_parser.py", "elmap/test_front.py",
+    "experiments/test_resume.py", "oracles/human/test_browser.py", "test_packaging.py",
+)
+"""Test files whose module-scoped fixture is expensive (a trained model, a browser, a wheel, an
+uninterrupted run): under ``make test`` (``--dist loadgroup``) each file runs on one xdist
+worker, so the fixture is made once, not once per worker."""
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    tests = Path(__file__).resolve().parent
+    for item in items:
+        path = item.path.resolve()
+        if tests not in path.parents:
+            continue
+        relative = path.relative_to(tests).as_posix()
+        if relative in SHARED_MODULE_FIXTURES:
+            item.add_marker(pytest.mark.xdist_group(relative))
+
+
 def pytest_unconfigure(config: pytest.Config) -> None:
     own = getattr(config, _OWN_BASETEMP, None)
     if own is None:
