@@ -30,6 +30,7 @@ EXPERIMENT_MODULES: list[str] = [
     "prefenvs.experiments.validation_study",
     "prefenvs.experiments.preference_analysis",
     "prefenvs.experiments.feedback_kinds",
+    "prefenvs.experiments.reward_learning",
 ]
 """Modules that register experiment kinds; later features append theirs here."""
 

@@ -1,0 +1,152 @@
+"""The reward_learning experiment: pools (disjoint, cached, reproducible), scores, statistics,
+and a tiny run end to end that resumes."""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import json
+
+import numpy as np
+import pytest
+
+from prefenvs.experiments import segment_pools
+from prefenvs.experiments.registry import experiment_kind
+from prefenvs.experiments.reward_learning import (
+    RewardLearningConfig,
+    holm,
+    pair_accuracy,
+    paired_tests,
+    reward_learning_table,
+)
+from prefenvs.experiments.segment_pools import BehaviourConfig, PoolSettings, load_pool, make_pool
+
+PENDULUM = {"env_id": "Pendulum-v1", "rating_range": [-16.2736044, 0.0],
+            "behaviours": [{"kind": "random"}, {"kind": "sac", "steps": 150}]}
+POOL = {"segments_per_behaviour": 12, "heldout_per_behaviour": 6, "segment_len": 10,
+        "sac_learning_starts": 130, "sac_batch_size": 32, "sac_net_arch": [16]}
+
+
+def _tiny(**extra):
+    return RewardLearningConfig.model_validate({
+        "tasks": [PENDULUM], "teachers": ["oracle"], "budgets": [4, 12],
+        "person_minutes": [0.5], "seeds": [0, 1, 2], "pool": POOL,
+        "reward": {"hidden": [16], "max_epochs": 10}, "epic": {"transitions": 60,
+                                                               "mean_samples": 8},
+        "workers": 1, **extra})
+
+
+def test_held_out_pool_is_disjoint_and_the_cache_reproduces_from_the_seed(tmp_path,
+                                                                           monkeypatch):
+    behaviours = [BehaviourConfig(kind="random"), BehaviourConfig(kind="sac", steps=150)]
+    settings = PoolSettings(**POOL)
+    train, held = make_pool("Pendulum-v1", behaviours, settings)
+    assert train["obs"].shape == (24, 10, 3) and held["obs"].shape == (12, 10, 3)
+    assert set(np.unique(train["behaviour"])) == {0, 1} == set(np.unique(held["behaviour"]))
+    rows = {tuple(r) for r in train["obs"].reshape(-1, 3)}
+    assert not any(tuple(r) in rows for r in held["obs"].reshape(-1, 3))
+    # consecutive steps of a segment are one transition apart
+    np.testing.assert_array_equal(train["obs"][:, 1:], train["next_obs"][:, :-1])
+
+    a_train, a_held, path = load_pool(tmp_path / "a", "Pendulum-v1", behaviours, settings)
+    for key in segment_pools.POOL_KEYS:
+        np.testing.assert_array_equal(a_train[key], train[key])
+        np.testing.assert_array_equal(a_held[key], held[key])
+    other, _ = make_pool("Pendulum-v1", behaviours[:1], settings.model_copy(update={"seed": 1}))
+    assert not np.array_equal(other["obs"], train["obs"][:12])
+
+    def no_remake(*args, **kwargs):
+        raise AssertionError("a cached pool was made again")
+
+    monkeypatch.setattr(segment_pools, "make_pool", no_remake)
+    again, _, path2 = load_pool(tmp_path / "a", "Pendulum-v1", behaviours, settings)
+    assert path2 == path
+    np.testing.assert_array_equal(again["rewards"], train["rewards"])
+
+
+def test_pair_accuracy_counts_pairs_like_a_loop():
+    rng = np.random.default_rng(0)
+    true = np.round(rng.normal(size=15), 1)  # some ties in the truth
+    pred = np.round(rng.normal(size=15), 1) + 0.5 * true
+    good = total = 0.0
+    for i, j in itertools.combinations(range(15), 2):
+        if true[i] == true[j]:
+            continue
+        total += 1
+        dp = pred[i] - pred[j]
+        good += 0.5 if dp == 0 else float(np.sign(dp) == np.sign(true[i] - true[j]))
+    assert pair_accuracy(pred, true) == pytest.approx(good / total)
+
+
+def test_holm_matches_the_step_down_by_hand():
+    assert holm([0.01, 0.04, 0.03, float("nan")])[:3] == pytest.approx([0.03, 0.06, 0.06])
+    assert np.isnan(holm([0.01, float("nan")])[1])
+
+
+def _rows(diff: float, n: int, noise: float = 0.01):
+    rng = np.random.default_rng(1)
+    out = []
+    for seed in range(n):
+        base = 0.5 + 0.1 * rng.normal()
+        for kind, v in (("comparison", base), ("rating", base + diff + noise * rng.normal())):
+            out.append({"task": "T", "teacher": "oracle", "ladder": "labels", "budget": 10.0,
+                        "kind": kind, "seed": seed, "answers": 10, "person_seconds": 60.0,
+                        "pair_accuracy": v, "spearman": v, "epic": 1 - v})
+    return out
+
+
+def test_paired_tests_tell_apart_show_equivalence_and_refuse_n_below_3():
+    config = _tiny()
+    verdict = {t["metric"]: t["verdict"] for t in paired_tests(_rows(0.2, 20), config)}
+    assert verdict == {"pair_accuracy": "better", "spearman": "better", "epic": "better"}
+    same = paired_tests(_rows(0.0, 20), config)
+    assert {t["verdict"] for t in same} == {"equivalent"}
+    assert all(t["p_tost"] < 0.05 for t in same)
+    small = paired_tests(_rows(0.2, 2), config)
+    assert {t["verdict"] for t in small} == {"n < 3"} and all(np.isnan(t["p"]) for t in small)
+    table = reward_learning_table(_rows(0.2, 2), small)
+    assert "n = 2 < 3: no CI" in table and "[" not in table.split("\n", 2)[2]
+
+
+def test_tiny_run_end_to_end_writes_its_files_and_resumes(tmp_path):
+    kind = experiment_kind("reward_learning")
+    config = _tiny()
+    out = kind.runner(config, tmp_path / "run", 0)
+    with (out / "metrics.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    # 4 kinds x 3 seeds cells, each 2 label budgets + the minutes one
+    assert len(rows) == 4 * 3 * 3
+    assert {r["kind"] for r in rows} == {"comparison", "rating", "choice", "ranking"}
+    for r in rows:
+        assert 0 <= float(r["pair_accuracy"]) <= 1 and -1 <= float(r["spearman"]) <= 1
+        assert 0 <= float(r["epic"]) <= 1
+    minutes = [r for r in rows if r["ladder"] == "minutes"]
+    # equal person-time: the rating (one segment, 4 s) gets more answers than the ranking
+    n = {r["kind"]: int(r["answers"]) for r in minutes if r["seed"] == "0"}
+    assert n["rating"] > n["comparison"] > n["ranking"]
+    assert all(float(r["person_seconds"]) <= 30.0 + 1e-9 for r in minutes)
+    with (out / "tests.csv").open() as fh:
+        tests = list(csv.DictReader(fh))
+    assert len(tests) == 3 * 3 * 3  # budgets x other kinds x metrics
+    assert {t["verdict"] for t in tests} <= {"better", "worse", "equivalent", "undecided"}
+    for f in ("table.md", "reward_quality.png", "summary.md", "config.yaml"):
+        assert (out / f).is_file()
+    assert "## Conclusions" in (out / "summary.md").read_text()
+
+    cells = sorted((out / "cells").glob("*.json"))
+    assert len(cells) == 12
+    kept = cells[1].stat().st_mtime_ns
+    first = json.loads(cells[0].read_text())
+    cells[0].unlink()
+    kind.runner(config, out, 0)  # resumes: only the missing cell is fitted again
+    assert cells[1].stat().st_mtime_ns == kept
+    again = json.loads(cells[0].read_text())
+    for a, b in zip(first, again, strict=True):
+        assert a["spearman"] == pytest.approx(b["spearman"], abs=1e-6)
+
+
+def test_config_errors_are_named():
+    with pytest.raises(ValueError, match="comparison"):
+        _tiny(kinds=["rating", "ranking"])
+    with pytest.raises(ValueError, match="budgets"):
+        _tiny(budgets=[0])
