@@ -1,8 +1,9 @@
 # Which kind of feedback teaches a good reward, per label and per person-minute, under each
 # B-Pref teacher: every kind asks the same scripted teacher about segments of a cached pool
 # (a spread of behaviours per task) and trains the same reward ensemble; scored on a disjoint
-# held-out pool (pair accuracy, Spearman's rho, EPIC). The full size: 3 tasks x 6 teachers x 4
-# kinds x 20 seeds = 1,440 cells of 9 fits each (several CPU-hours; `workers` uses every core).
+# held-out pool (pair accuracy, Spearman's rho, EPIC); text on the multi-objective tasks (oracle
+# and noisy teachers). The full size: 4 tasks x 6 teachers x 4 kinds x 20 seeds = 1,920 cells
+# of 9 fits each, plus 160 text cells (several CPU-hours; `workers` uses every core).
 # docs/experiments.md gives the size that was run on 2 shared cores.
 experiment: reward_learning
 tasks:
@@ -28,7 +29,13 @@ tasks:
       - {kind: expert, noise: 1.0}
       - {kind: expert, noise: 0.3}
       - {kind: expert, noise: 0.1}
-kinds: [comparison, rating, choice, ranking]
+  - env_id: prefenvs/SocialNav-v0       # the corridor, for text: [task, goal, humans, speed, walls]
+    weights: [0.3, 0.3, 0.2, 0.1, 0.1]
+    behaviours:
+      - {kind: random}
+      - {kind: sac, steps: 3000}
+      - {kind: sac, steps: 10000}
+kinds: [comparison, rating, choice, ranking, text]
 teachers: [oracle, noisy, mistake, skip, myopic, equal]
 budgets: [10, 30, 100, 300, 1000]
 person_minutes: [2, 10, 30, 100]

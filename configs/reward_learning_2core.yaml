@@ -1,6 +1,7 @@
 # The reward_learning experiment (configs/reward_learning.yaml) at the size that ran on 2
-# shared CPU cores within an hour: Pendulum-v1 and MO-ButtonPress, the oracle teacher, three
-# label budgets and two person-minute budgets, 20 seeds, smaller pools and a bounded fit.
+# shared CPU cores within an hour (at nice 19 beside 8 other agents, about a tenth of a core):
+# Pendulum-v1 and MO-ButtonPress (text there too), the oracle teacher, three label budgets and
+# one person-minute budget, 20 seeds, smaller pools, a smaller ensemble and a bounded fit.
 experiment: reward_learning
 tasks:
   - env_id: Pendulum-v1
@@ -18,10 +19,10 @@ tasks:
       - {kind: expert, noise: 1.0}
       - {kind: expert, noise: 0.3}
       - {kind: expert, noise: 0.1}
-kinds: [comparison, rating, choice, ranking]
+kinds: [comparison, rating, choice, ranking, text]
 teachers: [oracle]
 budgets: [10, 100, 1000]
-person_minutes: [5, 30]
+person_minutes: [20]
 seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19]
 feedback_k: 4
 rating_classes: 5
@@ -32,13 +33,13 @@ pool:
   seed: 0
 reward:
   n_members: 3
-  hidden: [64, 64]
+  hidden: [32, 32]
   batch_size: 64
   max_epochs: 50
-  max_minibatches: 150
+  max_minibatches: 60
 epic:
   gamma: 0.99
-  transitions: 500
-  mean_samples: 64
+  transitions: 300
+  mean_samples: 32
 cache_dir: runs/rl_pools
 workers: 2

@@ -101,9 +101,13 @@ def epic_distance(reward_a: RewardFn, reward_b: RewardFn, obs: np.ndarray, actio
     """D_EPIC(R_A, R_B): the Pearson distance of both canonicalized rewards over D.
 
     Args:
-        reward_a, reward_b: the two rewards (:data:`RewardFn`).
-        obs, actions, next_obs: N transitions drawn from the coverage distribution D.
-        states, mean_actions: M draws of D_S and D_A (the canonicalization's means).
+        reward_a: the first reward (:data:`RewardFn`).
+        reward_b: the second reward.
+        obs: states of N transitions drawn from the coverage distribution D, shape (N, O).
+        actions: their actions, shape (N, A).
+        next_obs: their next states, shape (N, O).
+        states: M draws of D_S (the canonicalization's means), shape (M, O).
+        mean_actions: M draws of D_A, shape (M, A).
         gamma: the discount.
         rng: seeds the pairing of the mean samples (the same for both rewards).
 

@@ -1,5 +1,7 @@
-"""The ``reward_learning`` experiment: which kind of feedback teaches a good reward, per label
-and per person-minute, under each B-Pref teacher, decided before any policy is trained.
+"""The ``reward_learning`` experiment: which feedback kind teaches a good reward, before RL.
+
+Which kind teaches the best reward per label and per person-minute, under each B-Pref
+teacher, is decided here before any policy is trained.
 
 Per task a pool of segments is drawn once from a spread of behaviours
 (:mod:`prefenvs.experiments.segment_pools`: random actions, SAC checkpoints trained on the
@@ -9,7 +11,14 @@ comes from the same behaviours. Every (task, teacher, kind, seed) then
 1. asks the same scripted teacher (:class:`oracles.ScriptedTeacher` with a B-Pref preset) the
    kind's queries about segments drawn uniformly from the training pool (no active query
    selection: every kind sees the same pool): comparisons of 2, ratings of 1 in
-   ``rating_classes`` stars, best-of-k choices and rankings of k (``feedback_k``);
+   ``rating_classes`` stars, best-of-k choices and rankings of k (``feedback_k``); on a
+   multi-objective task also ``text``: comparisons answered by
+   :class:`oracles.MultiObjectiveTeacher` (the hidden w of the task, beta of the preset) in
+   sentences, learned as MOSAIC learns them (:class:`agents.mosaic.reward.MultiObjectiveReward`,
+   one ensemble per objective trained on the per-objective labels the offline parser reads
+   from the text, overall preference inherited where the text names no objective, Omega_w
+   by the parsed statements' vote, :func:`agents.common.text.omega_from_feedback`; only for
+   the oracle and noisy presets, :data:`TEXT_TEACHERS`);
 2. for every budget of the ladder (``budgets`` answers, and ``person_minutes`` of modelled
    labelling time, :func:`prefenvs.experiments.feedback_kinds.query_seconds`) trains a fresh
    :class:`agents.common.reward_models.RewardEnsemble` on the first answers with the kind's
@@ -55,10 +64,18 @@ from prefenvs.experiments.config import Seed, StrictModel, check_env_id
 from prefenvs.experiments.feedback_kinds import KindTimes, query_seconds
 from prefenvs.experiments.pebble import Preset
 from prefenvs.experiments.registry import register_experiment
+from prefenvs.experiments.reward_learning_report import (
+    FIELDS,
+    KINDS,
+    METRICS,
+    TEST_FIELDS,
+    conclusions,
+    paired_tests,
+    reward_figure,
+    reward_learning_table,
+)
 from prefenvs.experiments.runs import (
     map_runs,
-    pyplot,
-    save_figure,
     start_run_folder,
     write_csv,
     write_summary,
@@ -70,19 +87,14 @@ from prefenvs.experiments.segment_pools import (
     make_env,
     transition_reward,
 )
-from prefenvs.experiments.stats import mean_ci
 
-__all__ = ["RewardLearningConfig", "RewardTaskConfig", "holm", "paired_tests",
-           "reward_learning_table", "run_reward_learning"]
+__all__ = ["RewardLearningConfig", "RewardTaskConfig", "ladder", "pair_accuracy",
+           "run_reward_learning"]
 
-Kind = Literal["comparison", "rating", "choice", "ranking"]
-KINDS: tuple[str, ...] = ("comparison", "rating", "choice", "ranking")
-METRICS: tuple[str, ...] = ("pair_accuracy", "spearman", "epic")
-"""Reward-quality scores (EPIC is a distance: lower is better)."""
-FIELDS = ["task", "teacher", "kind", "ladder", "budget", "seed", "answers", "labels",
-          "person_seconds", "pair_accuracy", "spearman", "epic", "train_accuracy", "seconds"]
-TEST_FIELDS = ["task", "teacher", "ladder", "budget", "metric", "kind", "n", "mean_diff",
-               "ci_low", "ci_high", "p", "p_holm", "verdict", "p_tost"]
+Kind = Literal["comparison", "rating", "choice", "ranking", "text"]
+TEXT_TEACHERS: dict[str, float | None] = {"oracle": None, "noisy": 1.0}
+"""Teachers whose text kind exists: :class:`oracles.MultiObjectiveTeacher` has B-Pref's
+rational and stochastic (beta) choice, not the other four presets."""
 
 
 class RewardTaskConfig(StrictModel):
@@ -227,7 +239,7 @@ class _Scorer:
 def _ask(teacher: Any, kind: str, pool: dict[str, np.ndarray], rows: np.ndarray, n: int,
          k: int, n_classes: int, margin: float, rng: np.random.Generator
          ) -> tuple[np.ndarray, list[Any], list[int | None]]:
-    """n answers of ``kind``: (segment indices (n, S), labels, n_ranked); a skip is None."""
+    """N answers of ``kind``: (segment indices (n, S), labels, n_ranked); a skip is None."""
     from agents.common.feedback_kinds import ask_segments, segments_per_query
     from oracles.context import MARGIN_KEY, TRUE_REWARDS_KEY
     from oracles.queries import Comparison
@@ -285,8 +297,11 @@ def _watch_seconds(task: RewardTaskConfig, T: int) -> float:
 
 def ladder(config: RewardLearningConfig, kind: str, seconds_per_answer: float
            ) -> list[tuple[str, float, int]]:
-    """The (ladder, budget, answers) of one kind: every label budget, then every person-minute
-    budget with floor(60 m / seconds per answer) answers (>= 1)."""
+    """The (ladder, budget, answers) of one kind.
+
+    Every label budget, then every person-minute budget m with floor(60 m / seconds per
+    answer) answers (left out below 1).
+    """
     out = [("labels", float(b), int(b)) for b in config.budgets]
     for m in config.person_minutes:
         n = int(math.floor(60.0 * m / seconds_per_answer))
@@ -324,15 +339,33 @@ def _fit_cell(data: dict[str, Any], task_index: int, teacher_preset: str, kind: 
                               else (task.rating_range[0], task.rating_range[1]))
     margin = float(train["rewards"].sum(axis=1).mean())
     n_max = max(n for _, _, n in steps)
-    idx, labels, ranked = _ask(teacher, kind, train, rows, n_max, config.feedback_k,
-                               config.rating_classes, margin,
-                               np.random.default_rng([seed, kind_no, 2]))
+    ask_rng = np.random.default_rng([seed, kind_no, 2])
+    if kind == "text":
+        from agents.common.text import features_for_env
+        from oracles import MultiObjectiveTeacher
+
+        text_teacher = MultiObjectiveTeacher(
+            task.weights or [], features_for_env(task.env_id),
+            beta=TEXT_TEACHERS[teacher_preset], highlight_fraction=0.0,
+            seed=int(np.random.SeedSequence([seed, kind_no, 1]).generate_state(1)[0]))
+        idx, labels = _ask_text(text_teacher, features_for_env(task.env_id), train, rows, n_max,
+                                ask_rng)
+        ranked: list[int | None] = []
+    else:
+        idx, labels, ranked = _ask(teacher, kind, train, rows, n_max, config.feedback_k,
+                                   config.rating_classes, margin, ask_rng)
     r = config.reward
     results = []
     for which, budget, n in steps:
-        fb = _feedback(kind, rows, idx[:n], labels[:n], ranked[:n], config.rating_classes)
         scores: dict[str, float] = dict.fromkeys(METRICS, math.nan)
         train_acc = math.nan
+        if kind == "text":
+            fb, text_model = _fit_text(config, task, rows, train, idx[:n], labels[:n], seed)
+            scores, train_acc = scorer(text_model), text_model.accuracy
+            results.append(_result(task, teacher_preset, kind, which, budget, seed, n, fb, per,
+                                   scores, train_acc, start))
+            continue
+        fb = _feedback(kind, rows, idx[:n], labels[:n], ranked[:n], config.rating_classes)
         if fb is not None:
             model = RewardEnsemble(rows.shape[-1], n_members=r.n_members,
                                    hidden_sizes=r.hidden, lr=r.lr, precision="float32",
@@ -341,11 +374,8 @@ def _fit_cell(data: dict[str, Any], task_index: int, teacher_preset: str, kind: 
                                        target_accuracy=r.target_accuracy,
                                        max_minibatches=r.max_minibatches)
             scores, train_acc = scorer(model), fit.accuracy
-        results.append({"task": task.env_id, "teacher": teacher_preset, "kind": kind,
-                        "ladder": which, "budget": budget, "seed": seed, "answers": n,
-                        "labels": 0 if fb is None else len(fb), "person_seconds": per * n,
-                        **scores, "train_accuracy": train_acc,
-                        "seconds": time.perf_counter() - start})
+        results.append(_result(task, teacher_preset, kind, which, budget, seed, n,
+                               0 if fb is None else len(fb), per, scores, train_acc, start))
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".partial")
     tmp.write_text(json.dumps(results))
@@ -353,196 +383,88 @@ def _fit_cell(data: dict[str, Any], task_index: int, teacher_preset: str, kind: 
     return results
 
 
-# ---------------------------------------------------------------------------- statistics
-def holm(pvalues: list[float]) -> list[float]:
-    """Holm's step-down adjusted p-values (NaN stays NaN and is not counted).
-
-    scipy.stats has Benjamini-Hochberg (``false_discovery_control``) but no Holm, which
-    controls the family-wise error rate the paired tests need.
-    """
-    p = np.asarray(pvalues, dtype=float)
-    out = np.full_like(p, np.nan)
-    ok = np.flatnonzero(np.isfinite(p))
-    m = len(ok)
-    order = ok[np.argsort(p[ok], kind="stable")]
-    running = 0.0
-    for rank, i in enumerate(order):
-        running = max(running, min(1.0, (m - rank) * p[i]))
-        out[i] = running
-    return out.tolist()
+def _result(task: RewardTaskConfig, teacher: str, kind: str, which: str, budget: float,
+            seed: int, n: int, labels: int, per: float, scores: dict[str, float],
+            train_acc: float, start: float) -> dict[str, Any]:
+    return {"task": task.env_id, "teacher": teacher, "kind": kind, "ladder": which,
+            "budget": budget, "seed": seed, "answers": n, "labels": labels,
+            "person_seconds": per * n, **scores, "train_accuracy": train_acc,
+            "seconds": time.perf_counter() - start}
 
 
-def paired_tests(rows: list[dict[str, Any]], config: RewardLearningConfig
-                 ) -> list[dict[str, Any]]:
-    """Each kind against comparisons, paired by seed, per (task, teacher, ladder, budget,
-    metric): mean difference and its 95 % CI, paired t p, Holm's p over the metric's tests,
-    the verdict (``better``/``worse``: told apart; ``equivalent``: TOST p < alpha within
-    +-bound; ``undecided``; ``n < 3``) and the TOST p."""
-    from scipy import stats
+def _ask_text(teacher: Any, features: tuple[str, ...], pool: dict[str, np.ndarray],
+              rows: np.ndarray, n: int, rng: np.random.Generator
+              ) -> tuple[np.ndarray, list[Any]]:
+    """N text answers (mu and sentence only) about random pairs of the pool."""
+    from oracles.context import VECTOR_REWARDS_KEY
+    from oracles.queries import Comparison
 
-    cells: dict[tuple[Any, ...], dict[int, dict[str, Any]]] = {}
-    for r in rows:
-        cells.setdefault((r["task"], r["teacher"], r["ladder"], r["budget"], r["kind"]),
-                         {})[r["seed"]] = r
-    out: list[dict[str, Any]] = []
-    for (task, teacher, which, budget, kind), mine in sorted(cells.items(),
-                                                             key=lambda kv: str(kv[0])):
-        if kind == "comparison":
+    idx = np.stack([rng.choice(len(rows), 2, replace=False) for _ in range(n)])
+    answers = []
+    for q in idx:
+        context = {VECTOR_REWARDS_KEY: pool["vector_rewards"][q].tolist()}
+        a = teacher.compare(Comparison(rows[q[0]], rows[q[1]], features=features,
+                                       context=context))
+        answers.append((a.mu, a.text))
+    return idx, answers
+
+
+class _TextReward:
+    """MOSAIC's reward r_Omega from text answers, with the scorer's interface."""
+
+    def __init__(self, model: Any, accuracy: float) -> None:
+        self.model = model
+        self.accuracy = accuracy
+
+    def predict(self, rows: np.ndarray) -> np.ndarray:
+        return self.model.predict(rows)
+
+    def segment_returns(self, segments: np.ndarray) -> np.ndarray:
+        N, T, D = segments.shape
+        return self.predict(segments.reshape(N * T, D)).reshape(1, N, T).sum(axis=-1)
+
+
+def _fit_text(config: RewardLearningConfig, task: RewardTaskConfig, rows: np.ndarray,
+              pool: dict[str, np.ndarray], idx: np.ndarray, answers: list[Any], seed: int
+              ) -> tuple[int, _TextReward]:
+    """Parse the first answers, train one ensemble per objective, vote Omega_w."""
+    from agents.common.text import features_for_env, get_parser, omega_from_feedback
+    from agents.common.text.weights import labels_from_records
+    from agents.mosaic.reward import MultiObjectiveReward
+
+    features = features_for_env(task.env_id)
+    parser = get_parser("offline")
+    r = config.reward
+    model = MultiObjectiveReward(rows.shape[-1], len(features), seed=seed,
+                                 n_members=r.n_members, hidden_sizes=r.hidden, lr=r.lr,
+                                 precision="float32")
+    parsed = []
+    per: list[list[tuple[int, float]]] = [[] for _ in features]
+    for i, (mu, text) in enumerate(answers):
+        p = parser.parse(text, features) if text else None
+        if p is not None:
+            parsed.append(p)
+        labels = labels_from_records(p.records, features) if p is not None else (
+            (None,) * len(features))
+        overall = mu if mu is not None else (p.preference if p is not None else None)
+        for j, lab in enumerate(labels):
+            lab = overall if lab is None else lab  # MOSAIC's inherit_mu
+            if lab is not None:
+                per[j].append((i, float(lab)))
+    accs = []
+    for j, ens in enumerate(model.ensembles):
+        if not per[j]:
             continue
-        base = cells.get((task, teacher, which, budget, "comparison"), {})
-        for metric in METRICS:
-            seeds = [s for s in mine if s in base and np.isfinite(mine[s][metric])
-                     and np.isfinite(base[s][metric])]
-            d = np.array([mine[s][metric] - base[s][metric] for s in seeds])
-            row = {"task": task, "teacher": teacher, "ladder": which, "budget": budget,
-                   "metric": metric, "kind": kind, "n": len(d), "mean_diff": math.nan,
-                   "ci_low": math.nan, "ci_high": math.nan, "p": math.nan,
-                   "p_holm": math.nan, "verdict": "n < 3", "p_tost": math.nan}
-            if len(d) >= 3:
-                mean, half = (float(x) for x in mean_ci(d))
-                row.update(mean_diff=mean, ci_low=mean - half, ci_high=mean + half)
-                if np.ptp(d) == 0:
-                    row["p"] = 1.0 if mean == 0 else 0.0
-                else:
-                    row["p"] = float(stats.ttest_rel(d, np.zeros_like(d)).pvalue)
-                    bound = config.equivalence_bound
-                    lo = stats.ttest_1samp(d, -bound, alternative="greater").pvalue
-                    hi = stats.ttest_1samp(d, bound, alternative="less").pvalue
-                    row["p_tost"] = float(max(lo, hi))
-            out.append(row)
-    for metric in METRICS:
-        mine = [r for r in out if r["metric"] == metric]
-        for r, ph in zip(mine, holm([r["p"] for r in mine]), strict=True):
-            r["p_holm"] = ph
-            if r["n"] < 3:
-                continue
-            good = r["mean_diff"] < 0 if metric == "epic" else r["mean_diff"] > 0
-            if np.isfinite(ph) and ph < config.alpha:
-                r["verdict"] = "better" if good else "worse"
-            elif np.isfinite(r["p_tost"]) and r["p_tost"] < config.alpha:
-                r["verdict"] = "equivalent"
-            else:
-                r["verdict"] = "undecided"
-    return out
-
-
-def _cell_rows(rows: list[dict[str, Any]]) -> dict[tuple[Any, ...], list[dict[str, Any]]]:
-    cells: dict[tuple[Any, ...], list[dict[str, Any]]] = {}
-    for r in rows:
-        cells.setdefault((r["task"], r["teacher"], r["ladder"], r["budget"], r["kind"]),
-                         []).append(r)
-    return cells
-
-
-def _fmt(values: list[float], digits: int = 3) -> str:
-    v = np.asarray([x for x in values if np.isfinite(x)], dtype=float)
-    if len(v) == 0:
-        return "-"
-    if len(v) < 3:
-        return f"{v.mean():.{digits}f} (n = {len(v)} < 3: no CI)"
-    m, h = (float(x) for x in mean_ci(v))
-    return f"{m:.{digits}f} [{m - h:.{digits}f}, {m + h:.{digits}f}]"
-
-
-def reward_learning_table(rows: list[dict[str, Any]], tests: list[dict[str, Any]],
-                          test_metric: str = "spearman") -> str:
-    """Markdown: per task, teacher, ladder, budget and kind: n, answers, person-minutes, mean
-    [95 % CI] of every metric, and the verdict against comparisons on ``test_metric``."""
-    verdict = {(t["task"], t["teacher"], t["ladder"], t["budget"], t["kind"]): t
-               for t in tests if t["metric"] == test_metric}
-    lines = ["| task | teacher | ladder | budget | kind | n | answers | person-min | "
-             "pair accuracy | Spearman rho | EPIC | vs comparison (rho, Holm) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    cells = _cell_rows(rows)
-    kinds = list(KINDS)
-    for key in sorted(cells, key=lambda k: (k[0], k[1], k[2], float(k[3]), kinds.index(k[4]))):
-        mine = cells[key]
-        task, teacher, which, budget, kind = key
-        t = verdict.get(key)
-        v = "-" if t is None else (t["verdict"] if t["n"] < 3 or not np.isfinite(t["p_holm"])
-                                   else f"{t['verdict']} (d {t['mean_diff']:+.3f}, "
-                                        f"p {t['p_holm']:.2g})")
-        b = f"{int(budget)}" if which == "labels" else f"{budget:g} min"
-        lines.append(
-            f"| {task} | {teacher} | {which} | {b} | {kind} | {len(mine)} | "
-            f"{int(np.mean([r['answers'] for r in mine]))} | "
-            f"{np.mean([r['person_seconds'] for r in mine]) / 60:.1f} | "
-            f"{_fmt([r['pair_accuracy'] for r in mine])} | {_fmt([r['spearman'] for r in mine])}"
-            f" | {_fmt([r['epic'] for r in mine])} | {v} |")
-    return "\n".join(lines) + "\n"
-
-
-# ----------------------------------------------------------------------- figure, summary
-def _figure(rows: list[dict[str, Any]], path: Path, metric: str = "spearman") -> None:
-    cells = _cell_rows(rows)
-    panels = sorted({(k[0], k[1]) for k in cells})
-    fig, axes = pyplot().subplots(len(panels), 2, figsize=(11, 3.4 * len(panels)),
-                                  squeeze=False)
-    for i, (task, teacher) in enumerate(panels):
-        for j, which in enumerate(("labels", "minutes")):
-            ax = axes[i, j]
-            for kind in KINDS:
-                pts = []
-                for key, mine in cells.items():
-                    if key[:3] == (task, teacher, which) and key[4] == kind:
-                        v = np.asarray([r[metric] for r in mine], dtype=float)
-                        v = v[np.isfinite(v)]
-                        if len(v) == 0:
-                            continue
-                        x = (np.mean([r["answers"] for r in mine]) if which == "labels"
-                             else np.mean([r["person_seconds"] for r in mine]) / 60)
-                        m, h = mean_ci(v) if len(v) >= 3 else (v.mean(), np.nan)
-                        pts.append((x, float(m), float(h)))
-                if not pts:
-                    continue
-                x, m, h = (np.asarray(a) for a in zip(*sorted(pts), strict=True))
-                line, = ax.plot(x, m, marker="o", label=kind)
-                ok = np.isfinite(h)
-                ax.fill_between(x[ok], (m - h)[ok], (m + h)[ok], alpha=0.2,
-                                color=line.get_color())
-            ax.set_xscale("log")
-            ax.set_xlabel("answers" if which == "labels" else "modelled person-minutes")
-            ax.set_ylabel(f"{metric} (held-out)\n{task}, {teacher}")
-            ax.grid(alpha=0.3)
-            ax.legend(fontsize=8, title="mean of n seeds; band = 95 % CI", title_fontsize=8)
-    save_figure(fig, path, dpi=90)
-
-
-def conclusions(rows: list[dict[str, Any]], tests: list[dict[str, Any]],
-                metric: str = "spearman", bound: float = 0.05) -> list[str]:
-    """One sentence per question (per task): which kind teaches most per label, which per
-    person-minute, and whether the teacher's noise changes that (from the tests on
-    ``metric``)."""
-    lines = []
-    cells = _cell_rows(rows)
-    for task in sorted({r["task"] for r in rows}):
-        for which, question in (("labels", "per label"), ("minutes", "per person-minute")):
-            per_teacher = []
-            for teacher in sorted({r["teacher"] for r in rows if r["task"] == task}):
-                means: dict[str, float] = {}
-                for kind in KINDS:
-                    v = [r[metric] for k, mine in cells.items()
-                         if k[:3] == (task, teacher, which) and k[4] == kind for r in mine
-                         if np.isfinite(r[metric])]
-                    if v:
-                        means[kind] = float(np.mean(v))
-                if not means:
-                    continue
-                best = max(means, key=means.get)  # type: ignore[arg-type]
-                mine_t = [t for t in tests if t["task"] == task and t["teacher"] == teacher
-                          and t["ladder"] == which and t["metric"] == metric]
-                counts = {v: sum(t["verdict"] == v for t in mine_t)
-                          for v in ("better", "worse", "equivalent", "undecided", "n < 3")}
-                per_teacher.append(
-                    f"{teacher}: {best} (mean rho over budgets {means[best]:.3f}; vs "
-                    f"comparisons {counts['better']} cells better, {counts['worse']} worse, "
-                    f"{counts['equivalent']} equivalent within +-{bound:g}, "
-                    f"{counts['undecided']} undecided"
-                    + (f", {counts['n < 3']} with n < 3" if counts["n < 3"] else "") + ")")
-            if per_teacher:
-                lines.append(f"- **{task}, {question}**: the kind with the highest held-out "
-                             f"{metric} is, per teacher, " + "; ".join(per_teacher) + ".")
-    return lines
+        q = np.asarray([i for i, _ in per[j]])
+        fit = ens.train(rows[idx[q, 0]], rows[idx[q, 1]],
+                        np.asarray([m for _, m in per[j]], dtype=np.float32),
+                        batch_size=r.batch_size, max_epochs=r.max_epochs,
+                        target_accuracy=r.target_accuracy, max_minibatches=r.max_minibatches)
+        accs.append(fit.accuracy)
+    if parsed:
+        model.set_weights(omega_from_feedback(parsed, features))
+    labelled = sum(1 for mu, text in answers if mu is not None or text)
+    return labelled, _TextReward(model, float(np.mean(accs)) if accs else math.nan)
 
 
 def run_reward_learning(config: RewardLearningConfig, out_dir: str | Path, verbose: int = 1
@@ -561,16 +483,18 @@ def run_reward_learning(config: RewardLearningConfig, out_dir: str | Path, verbo
     # seeds outermost: a run stopped early holds whole seeds of every cell
     jobs = [(data, ti, teacher, kind, seed, str(out), pools[ti], watch[ti])
             for seed in config.seeds for ti in range(len(config.tasks))
-            for teacher in config.teachers for kind in config.kinds]
+            for teacher in config.teachers for kind in config.kinds
+            if kind != "text" or (config.tasks[ti].weights is not None
+                                  and teacher in TEXT_TEACHERS)]
     results = map_runs(_fit_cell, jobs, config.workers,
                        progress="cells" if verbose >= 1 else None)
     rows = [r for cell in results for r in cell]
     write_csv(out / "metrics.csv", rows, FIELDS)
-    tests = paired_tests(rows, config)
+    tests = paired_tests(rows, config.alpha, config.equivalence_bound)
     write_csv(out / "tests.csv", tests, TEST_FIELDS)
     table = reward_learning_table(rows, tests)
     (out / "table.md").write_text(table)
-    _figure(rows, out / "reward_quality.png")
+    reward_figure(rows, out / "reward_quality.png")
     wall = time.perf_counter() - start
     lines = [
         "# Reward learning: held-out reward quality per label and per person-minute", "",

@@ -132,8 +132,7 @@ def transition_reward(env_id: str, weights: list[float] | None, env_kwargs: dict
 
 # ------------------------------------------------------------------------------ rollouts
 def _expert_policy(env: Any) -> Callable[[np.ndarray], np.ndarray]:
-    """Meta-world's scripted policy of the env's task (``SawyerButtonPressV3Policy`` for
-    ``button-press-v3``)."""
+    """Meta-world's scripted policy of the env's task, e.g. ``SawyerButtonPressV3Policy``."""
     import metaworld.policies as policies
 
     name = getattr(env.unwrapped, "env_name", None)

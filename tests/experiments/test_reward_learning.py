@@ -12,10 +12,9 @@ import pytest
 
 from prefenvs.experiments import segment_pools
 from prefenvs.experiments.registry import experiment_kind
-from prefenvs.experiments.reward_learning import (
-    RewardLearningConfig,
+from prefenvs.experiments.reward_learning import RewardLearningConfig, pair_accuracy
+from prefenvs.experiments.reward_learning_report import (
     holm,
-    pair_accuracy,
     paired_tests,
     reward_learning_table,
 )
@@ -96,13 +95,12 @@ def _rows(diff: float, n: int, noise: float = 0.01):
 
 
 def test_paired_tests_tell_apart_show_equivalence_and_refuse_n_below_3():
-    config = _tiny()
-    verdict = {t["metric"]: t["verdict"] for t in paired_tests(_rows(0.2, 20), config)}
+    verdict = {t["metric"]: t["verdict"] for t in paired_tests(_rows(0.2, 20))}
     assert verdict == {"pair_accuracy": "better", "spearman": "better", "epic": "better"}
-    same = paired_tests(_rows(0.0, 20), config)
+    same = paired_tests(_rows(0.0, 20))
     assert {t["verdict"] for t in same} == {"equivalent"}
     assert all(t["p_tost"] < 0.05 for t in same)
-    small = paired_tests(_rows(0.2, 2), config)
+    small = paired_tests(_rows(0.2, 2))
     assert {t["verdict"] for t in small} == {"n < 3"} and all(np.isnan(t["p"]) for t in small)
     table = reward_learning_table(_rows(0.2, 2), small)
     assert "n = 2 < 3: no CI" in table and "[" not in table.split("\n", 2)[2]
@@ -145,8 +143,27 @@ def test_tiny_run_end_to_end_writes_its_files_and_resumes(tmp_path):
         assert a["spearman"] == pytest.approx(b["spearman"], abs=1e-6)
 
 
+def test_text_is_learned_on_a_multi_objective_task_for_the_teachers_that_write_it(tmp_path):
+    corridor = {"env_id": "prefenvs/SocialNav-v0", "weights": [0.3, 0.3, 0.2, 0.1, 0.1],
+                "behaviours": [{"kind": "random"}]}
+    config = _tiny(tasks=[corridor], kinds=["comparison", "text"],
+                   teachers=["oracle", "mistake"], person_minutes=[1.0])
+    out = experiment_kind("reward_learning").runner(config, tmp_path / "run", 0)
+    with (out / "metrics.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    text = [r for r in rows if r["kind"] == "text"]
+    # MultiObjectiveTeacher has no mistake preset: text only with the oracle
+    assert {r["teacher"] for r in text} == {"oracle"} and len(text) == 3 * 3
+    assert all(0 <= float(r["pair_accuracy"]) <= 1 for r in text)
+    assert all(np.isnan(float(r["epic"])) for r in rows)  # no closed-form corridor reward
+    minutes = {r["kind"]: int(r["answers"]) for r in rows
+               if r["ladder"] == "minutes" and r["seed"] == "0" and r["teacher"] == "oracle"}
+    assert minutes["text"] < minutes["comparison"]  # typing costs time
+
+
 def test_config_errors_are_named():
     with pytest.raises(ValueError, match="comparison"):
         _tiny(kinds=["rating", "ranking"])
     with pytest.raises(ValueError, match="budgets"):
         _tiny(budgets=[0])
+
