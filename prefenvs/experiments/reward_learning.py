@@ -470,6 +470,9 @@ def _fit_text(config: RewardLearningConfig, task: RewardTaskConfig, rows: np.nda
 def run_reward_learning(config: RewardLearningConfig, out_dir: str | Path, verbose: int = 1
                         ) -> Path:
     """Make (or load) every task's pools, fit every cell, write the run folder; returns it."""
+    import torch as th
+
+    th.set_num_threads(config.torch_threads)  # SAC of the pools runs here
     out = start_run_folder(out_dir, config)
     data = config.model_dump(mode="json")
     cache = Path(config.cache_dir) if config.cache_dir else out / "pools"
@@ -519,12 +522,8 @@ def run_reward_learning(config: RewardLearningConfig, out_dir: str | Path, verbo
     return out
 
 
-def _run_config(config: RewardLearningConfig, out_dir: Path, verbose: int) -> Path:
-    return run_reward_learning(config, out_dir, verbose=verbose)
-
-
 register_experiment(
-    "reward_learning", RewardLearningConfig, _run_config,
+    "reward_learning", RewardLearningConfig, run_reward_learning,  # type: ignore[arg-type]
     "reward quality (held-out pair accuracy, Spearman, EPIC) of every feedback kind and teacher",
     resumable=True, metrics=METRICS,
 )
