@@ -1,7 +1,8 @@
 # The reward_learning experiment (configs/reward_learning.yaml) at the size that ran on 2
 # shared CPU cores within an hour (at nice 19 beside 8 other agents, about a tenth of a core):
-# Pendulum-v1 and MO-ButtonPress (text there too), the oracle teacher, three label budgets and
-# one person-minute budget, 20 seeds, smaller pools, a smaller ensemble and a bounded fit.
+# Pendulum-v1 and MO-ButtonPress, the oracle teacher, three label budgets and
+# one person-minute budget, seeds 0-19 (the run here finished seeds 0-9 by its deadline, see
+# docs/reward_learning.md), smaller pools, a smaller ensemble and a bounded fit.
 experiment: reward_learning
 tasks:
   - env_id: Pendulum-v1
@@ -19,7 +20,7 @@ tasks:
       - {kind: expert, noise: 1.0}
       - {kind: expert, noise: 0.3}
       - {kind: expert, noise: 0.1}
-kinds: [comparison, rating, choice, ranking, text]
+kinds: [comparison, rating, choice, ranking]
 teachers: [oracle]
 budgets: [10, 100, 1000]
 person_minutes: [20]

@@ -477,12 +477,17 @@ def run_reward_learning(config: RewardLearningConfig, out_dir: str | Path, verbo
     data = config.model_dump(mode="json")
     cache = Path(config.cache_dir) if config.cache_dir else out / "pools"
     start = time.perf_counter()
-    pools, watch = [], []
+    pools, watch, spread = [], [], []
     for task in config.tasks:
-        pools.append(str(load_pool(cache, task.env_id, task.behaviours, config.pool,
+        train, _, path = load_pool(cache, task.env_id, task.behaviours, config.pool,
                                    weights=task.weights, env_kwargs=task.env_kwargs,
-                                   env_imports=task.env_imports)[2]))
+                                   env_imports=task.env_imports)
+        pools.append(str(path))
         watch.append(_watch_seconds(task, config.pool.segment_len))
+        returns = train["rewards"].sum(axis=1)
+        spread.append(f"{task.env_id}: " + ", ".join(
+            f"{b.name} {returns[train['behaviour'] == i].mean():.1f}"
+            for i, b in enumerate(task.behaviours)))
     # seeds outermost: a run stopped early holds whole seeds of every cell
     jobs = [(data, ti, teacher, kind, seed, str(out), pools[ti], watch[ti])
             for seed in config.seeds for ti in range(len(config.tasks))
@@ -508,6 +513,7 @@ def run_reward_learning(config: RewardLearningConfig, out_dir: str | Path, verbo
         f"{config.pool.heldout_per_behaviour} held-out segments of "
         f"{config.pool.segment_len} steps per behaviour: " + "; ".join(
             f"{t.env_id}: {', '.join(b.name for b in t.behaviours)}" for t in config.tasks),
+        "- mean true segment return per behaviour (training pool): " + "; ".join(spread),
         f"- tests: paired t against comparisons, Holm over each metric's "
         f"{sum(t['metric'] == 'spearman' for t in tests)} tests, alpha {config.alpha}; TOST "
         f"bound +-{config.equivalence_bound} where no difference",

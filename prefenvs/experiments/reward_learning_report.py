@@ -240,8 +240,9 @@ def conclusions(rows: list[dict[str, Any]], tests: list[dict[str, Any]],
                 counts = {v: sum(t["verdict"] == v for t in mine_t)
                           for v in ("better", "worse", "equivalent", "undecided", "n < 3")}
                 per_teacher.append(
-                    f"{teacher}: {best} (mean rho over budgets {means[best]:.3f}; vs "
-                    f"comparisons {counts['better']} cells better, {counts['worse']} worse, "
+                    f"{teacher}: {best} (mean {metric} over budgets {means[best]:.3f}; "
+                    f"against comparisons, of {len(mine_t)} budget x kind cells: "
+                    f"{counts['better']} better, {counts['worse']} worse, "
                     f"{counts['equivalent']} equivalent within +-{bound:g}, "
                     f"{counts['undecided']} undecided"
                     + (f", {counts['n < 3']} with n < 3" if counts["n < 3"] else "") + ")")

@@ -16,6 +16,7 @@ from prefenvs.experiments.reward_learning import RewardLearningConfig, pair_accu
 from prefenvs.experiments.reward_learning_report import (
     holm,
     paired_tests,
+    read_metrics,
     reward_learning_table,
 )
 from prefenvs.experiments.segment_pools import BehaviourConfig, PoolSettings, load_pool, make_pool
@@ -167,3 +168,23 @@ def test_config_errors_are_named():
     with pytest.raises(ValueError, match="budgets"):
         _tiny(budgets=[0])
 
+
+def test_committed_results_regenerate_the_docs_table_and_conclusions():
+    """The docs' table and conclusions are generated from the committed CSV (and agree)."""
+    from pathlib import Path
+
+    from prefenvs.experiments.config import read_yaml
+    from prefenvs.experiments.reward_learning_report import conclusions
+
+    root = Path(__file__).resolve().parents[2]
+    results = root / "docs" / "results" / "reward_learning"
+    config = read_yaml(results / "config.yaml")
+    rows = read_metrics(results / "metrics.csv")
+    tests = paired_tests(rows, config["alpha"], config["equivalence_bound"])
+    assert (results / "table.md").read_text() == reward_learning_table(rows, tests)
+    with (results / "tests.csv").open() as fh:
+        saved = list(csv.DictReader(fh))
+    assert [t["verdict"] for t in saved] == [t["verdict"] for t in tests]
+    page = (root / "docs" / "reward_learning.md").read_text()
+    for line in conclusions(rows, tests, bound=config["equivalence_bound"]):
+        assert line in page
