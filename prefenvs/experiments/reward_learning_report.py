@@ -200,11 +200,16 @@ def reward_figure(rows: list[dict[str, Any]], path: Path, metric: str = "spearma
                 if not pts:
                     continue
                 x, m, h = (np.asarray(a) for a in zip(*sorted(pts), strict=True))
+                if len(x) == 1:  # one budget: the interval as an error bar
+                    ax.errorbar(x, m, yerr=np.nan_to_num(h), marker="o", capsize=3, label=kind)
+                    continue
                 line, = ax.plot(x, m, marker="o", label=kind)
                 ok = np.isfinite(h)
                 ax.fill_between(x[ok], (m - h)[ok], (m + h)[ok], alpha=0.2,
                                 color=line.get_color())
-            ax.set_xscale("log")
+            xs = [x for line in ax.lines for x in line.get_xdata()]
+            if xs and min(xs) > 0 and max(xs) / min(xs) > 3:  # a ladder: log budgets
+                ax.set_xscale("log")
             ax.set_xlabel("answers" if which == "labels" else "modelled person-minutes")
             ax.set_ylabel(f"{metric} (held-out)\n{task}, {teacher}")
             ax.grid(alpha=0.3)
