@@ -1,4 +1,4 @@
-"""Learners and optimizers: PEBBLE, MOSAIC, PIBB and random optimization.
+"""Learners and optimizers: PEBBLE, PrefPPO, MOSAIC, PIBB and random optimization.
 
 Each learner takes any teacher of the right protocol (:mod:`oracles.protocols`) and never
 imports the label store, a recording wrapper or a concrete teacher; recording is the caller's
@@ -16,15 +16,17 @@ _LAZY = {
     "PIBB": "agents.blackbox",
     "RandomOptimization": "agents.blackbox",
     "PEBBLE": "agents.pebble",
+    "PrefPPO": "agents.prefppo",
     "MOSAIC": "agents.mosaic",
 }
 
-__all__ = ["MOSAIC", "PEBBLE", "PIBB", "RandomOptimization"]
+__all__ = ["MOSAIC", "PEBBLE", "PIBB", "PrefPPO", "RandomOptimization"]
 
 if TYPE_CHECKING:
     from agents.blackbox import PIBB, RandomOptimization
     from agents.mosaic import MOSAIC
     from agents.pebble import PEBBLE
+    from agents.prefppo import PrefPPO
 
 
 def __getattr__(name: str) -> Any:

@@ -25,6 +25,11 @@ def _register(env_id: str, entry_point: str, **kwargs) -> None:
 
 # Registrations: one _register call per id (keep this list sorted by id).
 _register(
+    "prefenvs/CartPoleFixedHorizon-v0",
+    entry_point="prefenvs.envs.fixed_horizon:FixedHorizonCartPole",
+    max_episode_steps=500,
+)
+_register(
     "prefenvs/CupAndBall-v0",
     entry_point="prefenvs.envs.cup_and_ball.env:CupAndBallEnv",
 )

@@ -48,11 +48,13 @@ from prefenvs.experiments.checkpoints import (
 from prefenvs.experiments.config import Seed, StrictModel, check_env_id
 from prefenvs.experiments.pebble import (
     PebbleSettings,
+    PpoSettings,
     SacSettings,
     ScriptedTeacherConfig,
     run_logger,
 )
 from prefenvs.experiments.plotting import band_note, integer_ticks
+from prefenvs.experiments.prefppo_runs import prefppo_builder, train_ppo_baseline
 from prefenvs.experiments.registry import register_experiment
 from prefenvs.experiments.runs import (
     map_runs,
@@ -163,6 +165,10 @@ class FeedbackKindsConfig(StrictModel):
     it to print the page's URL with ``&labeller=`` (unset, the page asks for an id)."""
     pebble: PebbleSettings = PebbleSettings()
     """PEBBLE's settings; ``max_feedback`` and ``reward_batch`` come from each budget."""
+    learner: Literal["pebble", "prefppo"] = "pebble"
+    """Who learns from the segment kinds: :class:`agents.PEBBLE` (with ``sac``) or
+    :class:`agents.PrefPPO` (with ``ppo``; the ``sac`` kind then runs PPO on the true reward)."""
+    ppo: PpoSettings = PpoSettings()
     sac: SacSettings = SacSettings()
     times: KindTimes = KindTimes()
     eval_episodes: int = Field(5, ge=1)
@@ -180,6 +186,9 @@ class FeedbackKindsConfig(StrictModel):
         if self.answered_by != "scripted" and self.workers not in (None, 1):
             raise ValueError(f"people answer one run at a time: answered_by "
                              f"{self.answered_by!r} needs workers 1, got {self.workers}")
+        if self.learner == "prefppo" and "text" in self.kinds:
+            raise ValueError("kind 'text' is MOSAIC's (SAC-based); learner 'prefppo' takes "
+                             "comparison, rating, choice, ranking and sac")
         for task in self.tasks:
             if task.weights is None:
                 check_env_id(task.env_id, task.env_imports)
@@ -244,14 +253,20 @@ def _train_one(data: dict[str, Any], task_index: int, kind: str, budget: int, se
     start = time.perf_counter()
     if kind == "sac":
         core, precision = sac.pop("sac_core"), sac.pop("sac_precision")
-        model: Any = FastSAC("MlpPolicy", env, **sac, policy_kwargs={"net_arch": net_arch},
-                             core=core, precision=precision, seed=seed, verbose=0)
-        model.learn(config.total_timesteps)
+        if config.learner == "prefppo":
+            model: Any = train_ppo_baseline(config.ppo, lambda: _make_env(task, seed),
+                                            config.total_timesteps, seed, 0,
+                                            config.sac.device)[0]
+        else:
+            model = FastSAC("MlpPolicy", env, **sac, policy_kwargs={"net_arch": net_arch},
+                            core=core, precision=precision, seed=seed, verbose=0)
+            model.learn(config.total_timesteps)
         ret = _evaluate(lambda o: model.predict(o, deterministic=True)[0], eval_env,
                         config.eval_episodes, 20_000 + seed)
         rng = np.random.default_rng(seed)
         space = eval_env.action_space
-        rand = _evaluate(lambda o: rng.uniform(space.low, space.high).astype(space.dtype),
+        rand = _evaluate((lambda o: int(rng.integers(space.n))) if hasattr(space, "n") else
+                         (lambda o: rng.uniform(space.low, space.high).astype(space.dtype)),
                          eval_env, config.eval_episodes, 20_000 + seed)
         result = {**base, "queries": 0, "labels": 0, "eval_return": ret, "random_return": rand,
                   "seconds": time.perf_counter() - start}
@@ -289,6 +304,12 @@ def _train_one(data: dict[str, Any], task_index: int, kind: str, budget: int, se
         return PEBBLE("MlpPolicy", env, recorder, feedback_kind=kind,
                       feedback_k=config.feedback_k, rating_classes=config.rating_classes,
                       **common)
+
+    if config.learner == "prefppo":
+        learner, env, build = prefppo_builder(
+            config.ppo, {**settings, "feedback_kind": kind, "feedback_k": config.feedback_k,
+                         "rating_classes": config.rating_classes},
+            lambda: _make_env(task, seed), recorder, seed, verbose, config.sac.device)
 
     model, _ = start_or_resume(checkpoint, learner, env, recorder, build,
                                device=config.sac.device)

@@ -6,7 +6,9 @@ seed), ``metrics.csv`` (true evaluation return, and success rate where the env r
 ``info["success"]`` as Meta-world does, against steps and labels), ``model_seed<S>.zip``,
 ``learning_curve.png`` and ``summary.md`` into DIR. With ``sac_baseline: true`` the same SAC
 (networks, batch, steps, core) is also trained on the true reward per seed
-(``sac_seed<S>.zip``), the curve PEBBLE is read against.
+(``sac_seed<S>.zip``), the curve PEBBLE is read against. With ``learner: prefppo`` the
+learner is :class:`agents.PrefPPO` (discrete or continuous actions, ``ppo.n_envs`` envs per
+rollout) and ``sac_baseline`` trains the same PPO on the true reward (``ppo_seed<S>.zip``).
 
 A re-run into the same DIR resumes: finished seeds are taken as they are, the others continue
 from their last checkpoint (``checkpoints/seed<S>``, written after every feedback round) and
@@ -35,6 +37,7 @@ from prefenvs.experiments.checkpoints import (
 )
 from prefenvs.experiments.config import Seed, StrictModel, check_env_id
 from prefenvs.experiments.plotting import band_note, integer_ticks, mean_band
+from prefenvs.experiments.prefppo_runs import prefppo_builder, train_ppo_baseline
 from prefenvs.experiments.registry import register_experiment
 from prefenvs.experiments.runs import (
     map_runs,
@@ -125,10 +128,40 @@ class SacSettings(StrictModel):
     ``auto`` (CUDA when torch sees a GPU, else the CPU), ``cpu``, ``cuda``, ``cuda:N``."""
 
 
+class PpoSettings(StrictModel):
+    """The PPO underneath PrefPPO (``learner: prefppo``): stable-baselines3 arguments, SB3's
+    defaults, plus the envs per rollout and PrefPPO's pre-training epochs."""
+
+    n_envs: int = Field(1, ge=1)
+    """Envs of the VecEnv (``make_vec_env``), stepped together."""
+    n_steps: int = Field(2048, ge=1)
+    batch_size: int = Field(64, ge=2)
+    n_epochs: int = Field(10, ge=1)
+    learning_rate: float = Field(3e-4, gt=0)
+    gamma: float = Field(0.99, gt=0, le=1)
+    gae_lambda: float = Field(0.95, ge=0, le=1)
+    clip_range: float = Field(0.2, gt=0)
+    ent_coef: float = Field(0.0, ge=0)
+    use_sde: bool = False
+    net_arch: list[int] = [64, 64]
+    unsup_n_epochs: int = Field(50, ge=1)
+    """PPO epochs per update during pre-training (B-Pref's ``--unsuper-n-epochs``)."""
+    segment_buffer_size: int = Field(100_000, ge=1)
+    """Transitions PrefPPO keeps to cut segments from."""
+
+
 class PebbleConfig(StrictModel):
-    """A PEBBLE run: task, teacher, budgets, seeds."""
+    """A PEBBLE (or PrefPPO) run: task, teacher, budgets, seeds."""
 
     experiment: Literal["pebble"] = "pebble"
+    learner: Literal["pebble", "prefppo"] = "pebble"
+    """``pebble`` (:class:`agents.PEBBLE`, settings ``pebble`` and ``sac``) or ``prefppo``
+    (:class:`agents.PrefPPO`, settings ``pebble`` and ``ppo``; ``sac_baseline`` then trains
+    the same PPO on the true reward)."""
+    eval_env_id: str | None = None
+    """The gymnasium id evaluations (and the true-reward baseline) run on; None: ``env_id``
+    (e.g. learn on ``prefenvs/CartPoleFixedHorizon-v0``, evaluate on ``CartPole-v1``)."""
+    ppo: PpoSettings = PpoSettings()
     env_id: str = "Pendulum-v1"
     """A gymnasium id (``prefenvs/...`` ids are registered by importing prefenvs)."""
     env_kwargs: dict[str, Any] = {}
@@ -161,17 +194,19 @@ class PebbleConfig(StrictModel):
     @model_validator(mode="after")
     def _known_env(self) -> PebbleConfig:
         check_env_id(self.env_id, self.env_imports)
+        if self.eval_env_id is not None:
+            check_env_id(self.eval_env_id, self.env_imports)
         return self
 
 
-def _make_env(config: PebbleConfig, seed: int):
+def _make_env(config: PebbleConfig, seed: int, env_id: str | None = None):
     import gymnasium as gym
 
     import prefenvs  # noqa: F401  (registers prefenvs/ ids)
 
     for module in config.env_imports:
         importlib.import_module(module)
-    env = gym.make(config.env_id, **config.env_kwargs)
+    env = gym.make(env_id or config.env_id, **config.env_kwargs)
     env.reset(seed=seed)
     return env
 
@@ -231,7 +266,9 @@ def _train_one(config_data: dict[str, Any], seed: int, out_dir: str, verbose: in
         return finished
     th.set_num_threads(config.torch_threads)
     env = _make_env(config, seed)
-    eval_env = Monitor(_make_env(config, seed + 10_000))
+    eval_env = Monitor(_make_env(config, seed + 10_000, config.eval_env_id))
+    if learner == "sac" and config.learner == "prefppo":
+        return _train_ppo(config, seed, out, verbose, checkpoint, eval_env)
     if learner == "sac":
         return _train_sac(config, seed, out, verbose, checkpoint, env, eval_env)
 
@@ -247,12 +284,16 @@ def _train_one(config_data: dict[str, Any], seed: int, out_dir: str, verbose: in
                                 session=session, reuse_answers=True)
     sac = config.sac.model_dump()
     net_arch = sac.pop("net_arch")
-    model, state = start_or_resume(
-        checkpoint, PEBBLE, env, recorder,
-        lambda: PEBBLE("MlpPolicy", env, recorder, **config.pebble.model_dump(), **sac,
-                       policy_kwargs={"net_arch": net_arch}, seed=seed,
-                       verbose=max(0, verbose - 1)),
-        envs=[eval_env], device=config.sac.device)
+    cls: Any = PEBBLE
+    build = lambda: PEBBLE("MlpPolicy", env, recorder, **config.pebble.model_dump(),  # noqa: E731
+                           **sac, policy_kwargs={"net_arch": net_arch}, seed=seed,
+                           verbose=max(0, verbose - 1))
+    if config.learner == "prefppo":
+        cls, env, build = prefppo_builder(config.ppo, config.pebble.model_dump(),
+                                          lambda: _make_env(config, seed), recorder, seed,
+                                          verbose, config.sac.device)
+    model, state = start_or_resume(checkpoint, cls, env, recorder, build, envs=[eval_env],
+                                   device=config.sac.device)
     rows: list[dict[str, Any]] = state.get("rows", [])
     logs = out / "logs" / f"seed{seed}"
     if model.num_timesteps:
@@ -263,7 +304,7 @@ def _train_one(config_data: dict[str, Any], seed: int, out_dir: str, verbose: in
     remaining = config.total_timesteps - model.num_timesteps
     if remaining > 0:
         model.learn(remaining, callback=[
-            _evaluation_callback(config, seed, "pebble", eval_env, rows),
+            _evaluation_callback(config, seed, config.learner, eval_env, rows),
             checkpoint_callback(checkpoint, config.checkpoint_rounds,
                                 lambda: {"rows": rows}, recorder, [eval_env])],
                     reset_num_timesteps=model.num_timesteps == 0)
@@ -272,7 +313,7 @@ def _train_one(config_data: dict[str, Any], seed: int, out_dir: str, verbose: in
     model.save(out / f"model_seed{seed}.zip")
     recorder.close()
     assert model.reward_model is not None
-    result = {"seed": seed, "learner": "pebble", "rows": rows, "seconds": seconds,
+    result = {"seed": seed, "learner": config.learner, "rows": rows, "seconds": seconds,
               "feedback": model.feedback, "labeled_feedback": model.labeled_feedback,
               "reward_dtype": str(model.reward_model.train_dtype)}
     checkpoint.finish(result)
@@ -289,7 +330,7 @@ def _evaluation_callback(config: PebbleConfig, seed: int, learner: str, eval_env
 
     class Evaluate(BaseCallback):
         def _on_step(self) -> bool:
-            if self.num_timesteps % config.eval_freq == 0:
+            if self.num_timesteps % config.eval_freq < self.training_env.num_envs:
                 mean, success = evaluate_with_success(self.model, eval_env, config.eval_episodes)
                 rows.append({
                     "seed": seed, "learner": learner, "timestep": self.num_timesteps,
@@ -344,6 +385,21 @@ def _train_sac(config: PebbleConfig, seed: int, out: Path, verbose: int,
     return result
 
 
+def _train_ppo(config: PebbleConfig, seed: int, out: Path, verbose: int,
+               checkpoint: LearningCheckpoint, eval_env: Any) -> dict:
+    """PPO on the true reward with PrefPPO's PPO settings (``sac_baseline`` of a PrefPPO run)."""
+    rows: list[dict[str, Any]] = []
+    model, seconds = train_ppo_baseline(
+        config.ppo, lambda: _make_env(config, seed, config.eval_env_id), config.total_timesteps,
+        seed, verbose, config.sac.device, logs=out / "logs" / f"ppo-seed{seed}",
+        callback=_evaluation_callback(config, seed, "ppo", eval_env, rows))
+    model.save(out / f"ppo_seed{seed}.zip")
+    result = {"seed": seed, "learner": "ppo", "rows": rows, "seconds": seconds, "feedback": 0,
+              "labeled_feedback": 0, "reward_dtype": "true reward"}
+    checkpoint.finish(result)
+    return result
+
+
 def run_pebble(config: PebbleConfig, out_dir: str | Path, verbose: int = 1) -> Path:
     """Train one PEBBLE per seed and write the run folder; returns it.
 
@@ -369,7 +425,8 @@ def run_pebble(config: PebbleConfig, out_dir: str | Path, verbose: int = 1) -> P
     return out
 
 
-LEARNER_LABELS = {"pebble": "PEBBLE (scripted teacher)", "sac": "SAC (true reward)"}
+LEARNER_LABELS = {"pebble": "PEBBLE (scripted teacher)", "sac": "SAC (true reward)",
+                  "prefppo": "PrefPPO (scripted teacher)", "ppo": "PPO (true reward)"}
 
 
 def _write_figure(rows: list[dict[str, Any]], path: Path) -> None:
@@ -381,7 +438,7 @@ def _write_figure(rows: list[dict[str, Any]], path: Path) -> None:
     has_success = any(np.isfinite(r["success_rate"]) for r in rows)
     panels = ["eval_return", *(["success_rate"] if has_success else []), "labels"]
     fig, axes = pyplot().subplots(1, len(panels), figsize=(5 * len(panels), 4))
-    colours = {"pebble": "tab:blue", "sac": "tab:gray"}
+    colours = {"pebble": "tab:blue", "sac": "tab:gray", "prefppo": "tab:blue", "ppo": "tab:gray"}
     for learner in [name for name in LEARNER_LABELS if any(r["learner"] == name for r in rows)]:
         mine = [r for r in rows if r["learner"] == learner]
         seeds = sorted({r["seed"] for r in mine})
@@ -397,7 +454,7 @@ def _write_figure(rows: list[dict[str, Any]], path: Path) -> None:
             mean_band(ax, np.array(steps)[np.isfinite(grid).all(axis=0)], complete,
                       f"{LEARNER_LABELS[learner]}: {band_note(len(seeds))}",
                       color=colours[learner], lw=2)
-        if learner == "pebble":
+        if learner in ("pebble", "prefppo"):
             for seed in seeds:
                 curve = [r for r in mine if r["seed"] == seed]
                 axes[-1].plot([r["labeled_feedback"] for r in curve],
@@ -417,7 +474,7 @@ def _write_figure(rows: list[dict[str, Any]], path: Path) -> None:
 
 def _write_summary(config: PebbleConfig, results: list[dict], path: Path) -> None:
     lines = [
-        f"# PEBBLE on {config.env_id}",
+        f"# {LEARNER_LABELS[config.learner].split()[0]} on {config.env_id}",
         "",
         f"- teacher: scripted `{config.teacher.preset}`; query selection "
         f"`{config.pebble.query_selection}`; max feedback {config.pebble.max_feedback} "

@@ -1,0 +1,458 @@
+"""PrefPPO (B-Pref's on-policy baseline, Lee et al. 2021) on stable-baselines3: PPO on a learned reward.
+
+The on-policy counterpart of :class:`agents.PEBBLE`, with the same reward ensemble, teacher
+protocol, feedback kinds, query selection, logger keys and resume. It takes discrete
+(``Discrete``, ``MultiDiscrete``, ``MultiBinary``) and continuous (``Box``) action spaces and
+VecEnvs of any number of envs.
+
+The agent never sees the environment's reward: its VecEnv is wrapped in a
+:class:`~agents.common.learned_reward_env.LearnedRewardVecEnv`, which files every transition with
+its true reward in a segment buffer (a :class:`~agents.common.buffers.TrueRewardReplayBuffer`,
+:attr:`PrefPPO.replay_buffer`, actions one-hot encoded as the reward model reads them) and gives
+PPO's rollout buffer the learned reward of (observation, action) instead. Only a simulated
+teacher is shown the true rewards, through the queries' context.
+
+The schedule is B-Pref's ``train_PrefPPO.py`` (``OnPolicyRewardAlgorithm.learn_unsuper`` when
+``unsup_steps > 0``, as its scripts run it, else ``learn``):
+
+1. ``unsup_steps`` env steps of unsupervised pre-training (default 32000): PPO maximizes the
+   k-NN state entropy (:class:`~agents.common.entropy.StateEntropy`, normalized by its running
+   std) of the observations, with ``unsup_n_epochs`` epochs per update (default 50);
+2. the first feedback round (uniform queries); the value function is re-initialized, as B-Pref's
+   ``policy.reset_value()``;
+3. PPO on the learned reward, with a round of ``reward_batch`` queries whenever
+   ``num_interact`` env steps (all envs together) have passed since the last one, until
+   ``max_feedback`` queries are asked. Each round retrains the ensemble on every label.
+
+Without pre-training (``unsup_steps=0``), the first rollout only fills the segment buffer and
+trains no policy (B-Pref skips the update of the rollout in which it first trains its reward).
+
+Departures from B-Pref, each named in the docs (``docs/prefppo.md``):
+
+- rounds come at rollout boundaries (before a rollout is collected), so every reward in a
+  rollout comes from the same, current reward model; B-Pref checks at every episode end inside
+  a rollout, so a round mid-rollout leaves the rollout's earlier rewards stale. With
+  ``num_interact`` a multiple of ``n_steps * n_envs`` the two ask at the same env steps;
+- the segment buffer holds the last ``segment_buffer_size`` transitions (default 100000, B-Pref's
+  100 episodes of 1000 steps) and segments never cross an episode end; B-Pref keeps whole
+  fixed-length episodes;
+- the state entropy is that of the observation the learner sees (after a VecNormalize when
+  there is one); B-Pref's uses the unnormalized one;
+- PPO's own hyperparameters are SB3's defaults unless given (B-Pref's scripts tune them per
+  DeepMind Control / Meta-world task: e.g. ``n_steps=500``, 16 envs, ``gae_lambda=0.92``,
+  ``clip_range`` 0.4 linearly decayed, gSDE).
+
+Logger keys: PEBBLE's ``pebble/feedback``, ``pebble/labeled_feedback``, ``pebble/rounds``,
+``pebble/reward_accuracy``, ``pebble/reward_loss``, ``pebble/reward_epochs``,
+``pebble/intrinsic_reward`` (during pre-training) and ``pebble/true_return``, so the same tools
+read both learners; SB3's ``rollout/ep_rew_mean`` is the true return too.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, TypeVar
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.buffers import RolloutBuffer
+from stable_baselines3.common.preprocessing import is_image_space
+from stable_baselines3.common.save_util import load_from_pkl, save_to_pkl
+from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback
+from stable_baselines3.common.vec_env import VecEnv
+
+from agents.common.buffers import PreferenceDataset, TrueRewardReplayBuffer
+from agents.common.entropy import StateEntropy
+from agents.common.feedback_kinds import FeedbackData
+from agents.common.learned_reward_env import LearnedRewardVecEnv, flat_actions
+from agents.common.query_selection import QUERY_SELECTORS
+from agents.common.reward_models import (
+    PRECISIONS,
+    RATING_SHARPNESS,
+    Precision,
+    RewardEnsemble,
+    TrainResult,
+)
+from agents.pebble import (
+    PEBBLE,
+    REWARD_UPDATES,
+    RewardUpdate,
+    _check_teacher,
+    _feedback_schedule,
+    _spaces_of,
+)
+from oracles.protocols import ComparisonTeacher
+
+__all__ = ["PrefPPO"]
+
+SelfPrefPPO = TypeVar("SelfPrefPPO", bound="PrefPPO")
+
+_ACTION_SPACES = (spaces.Box, spaces.Discrete, spaces.MultiDiscrete, spaces.MultiBinary)
+
+
+class PrefPPO(PPO):
+    """PPO whose rollouts carry a reward learned from a teacher's feedback (see module docs).
+
+    Args:
+        policy: PPO policy ("MlpPolicy", or a class).
+        env: an environment with a Box, Discrete, MultiDiscrete or MultiBinary action space and
+            a Box observation space, a VecEnv of several, or a registered id.
+        teacher: answers the queries of ``feedback_kind`` (as :class:`agents.PEBBLE`'s); pass
+            it behind a :class:`~oracles.RecordingTeacher` to keep every answer. None only for
+            loading or prediction.
+        max_feedback: most queries in total (default 1400, B-Pref's ``--re-max-feed``).
+        reward_batch: queries per round (default 128, ``--re-batch``).
+        num_interact: env steps, all envs together, between rounds (default 16000,
+            ``--re-num-interaction``).
+        segment_len: steps per queried segment (default 50, ``--re-segment``).
+        query_selection: one of :data:`agents.common.query_selection.QUERY_SELECTORS` (default
+            "disagreement", ``--re-feed-type 1`` of every B-Pref PrefPPO script; the script's own
+            default is uniform); the first round is always uniform.
+        large_batch: candidate pool = reward_batch x large_batch (default 10).
+        unsup_steps: env steps of state-entropy pre-training (default 32000, ``--unsuper-step``;
+            0 skips it, B-Pref's ``learn``).
+        unsup_n_epochs: PPO epochs per update during pre-training (default 50).
+        knn_k: neighbour rank of the state entropy (default 5).
+        segment_buffer_size: transitions kept for segments (default 100000).
+        reward_members, reward_hidden, reward_lr, reward_batch_size, reward_target_accuracy,
+        reward_update, reward_minibatches, reward_precision, share_true_reward, feedback_kind,
+        feedback_k, rating_classes, rating_sharpness: as :class:`agents.PEBBLE`'s.
+        reward_max_epochs: most epochs per reward update (default 100, ``--re-update``).
+        reset_critic: re-initialize the value function after pre-training (default True).
+        **kwargs: passed to :class:`stable_baselines3.PPO`.
+
+    Raises:
+        ValueError: for an unsupported action or observation space, or inconsistent feedback
+            settings (e.g. ``max_feedback < reward_batch``).
+        TypeError: if ``teacher`` cannot answer a kind ``feedback_kind`` asks.
+    """
+
+    def __init__(
+        self,
+        policy: str | type,
+        env: GymEnv | str | None,
+        teacher: ComparisonTeacher | None = None,
+        *,
+        max_feedback: int = 1400,
+        reward_batch: int = 128,
+        num_interact: int = 16000,
+        segment_len: int = 50,
+        query_selection: str = "disagreement",
+        large_batch: int = 10,
+        unsup_steps: int = 32000,
+        unsup_n_epochs: int = 50,
+        knn_k: int = 5,
+        segment_buffer_size: int = 100_000,
+        reward_members: int = 3,
+        reward_hidden: Sequence[int] = (256, 256, 256),
+        reward_lr: float = 3e-4,
+        reward_batch_size: int = 128,
+        reward_max_epochs: int = 100,
+        reward_target_accuracy: float = 0.97,
+        reward_update: RewardUpdate = "full",
+        reward_minibatches: int = 100,
+        reward_precision: Precision = "auto",
+        share_true_reward: bool | None = None,
+        reset_critic: bool = True,
+        feedback_kind: str | Sequence[str] = "comparison",
+        feedback_k: int = 4,
+        rating_classes: int = 5,
+        rating_sharpness: float = RATING_SHARPNESS,
+        _init_setup_model: bool = True,
+        **kwargs: Any,
+    ):
+        schedule = _feedback_schedule(feedback_kind)
+        counts = {"max_feedback": max_feedback, "reward_batch": reward_batch,
+                  "num_interact": num_interact, "segment_len": segment_len,
+                  "large_batch": large_batch, "unsup_n_epochs": unsup_n_epochs, "knn_k": knn_k,
+                  "segment_buffer_size": segment_buffer_size, "reward_members": reward_members,
+                  "reward_batch_size": reward_batch_size, "reward_max_epochs": reward_max_epochs,
+                  "reward_minibatches": reward_minibatches}
+        bad = {k: v for k, v in counts.items() if int(v) < 1}
+        if bad:
+            raise ValueError(f"these settings must be >= 1: {bad}")
+        if unsup_steps < 0:
+            raise ValueError(f"unsup_steps must be >= 0, got {unsup_steps}")
+        if max_feedback < reward_batch:
+            raise ValueError(f"max_feedback must be >= reward_batch (one full round), got "
+                             f"max_feedback={max_feedback} < reward_batch={reward_batch}")
+        if int(feedback_k) < 2 or int(rating_classes) < 2 or not rating_sharpness > 0:
+            raise ValueError(f"feedback_k and rating_classes must be >= 2 and rating_sharpness "
+                             f"> 0, got {feedback_k}, {rating_classes} and {rating_sharpness}")
+        for name, value, allowed in [("query_selection", query_selection, QUERY_SELECTORS),
+                                     ("reward_precision", reward_precision, PRECISIONS),
+                                     ("reward_update", reward_update, REWARD_UPDATES)]:
+            if value not in allowed:
+                raise ValueError(f"{name} must be one of {allowed}, got {value!r}")
+        if _init_setup_model:
+            self._check_spaces(policy, env)
+            if teacher is None:
+                raise TypeError("teacher must answer the queries of feedback_kind, got None; "
+                                "PrefPPO.load(path, env, teacher=...) passes it when resuming")
+        _check_teacher(teacher, schedule)
+        self.teacher = teacher
+        """The teacher every query goes to (as given; not saved with the model)."""
+        for name, value in counts.items():
+            setattr(self, name, int(value))
+        self.unsup_steps = int(unsup_steps)
+        self.query_selection = query_selection
+        self.reward_hidden = tuple(int(h) for h in reward_hidden)
+        self.reward_lr = float(reward_lr)
+        self.reward_target_accuracy = float(reward_target_accuracy)
+        self.reward_update = reward_update
+        self.reward_precision = reward_precision
+        self.share_true_reward = share_true_reward
+        self.shares_true_reward = bool(share_true_reward)
+        self.reset_critic = bool(reset_critic)
+        self.feedback_kind = feedback_kind if isinstance(feedback_kind, str) else list(
+            feedback_kind)
+        self.feedback_schedule = schedule
+        self.feedback_k = int(feedback_k)
+        self.rating_classes = int(rating_classes)
+        self.rating_sharpness = float(rating_sharpness)
+        # progress, saved with the model (the meanings of PEBBLE's attributes)
+        self.kind_data = FeedbackData()
+        self.kind_feedback: dict[str, int] = dict.fromkeys(schedule, 0)
+        self.feedback = 0
+        self.labeled_feedback = 0
+        self.rounds = 0
+        self.reward_ready = False
+        self.interact_count = 0
+        self.last_reward_update: TrainResult | None = None
+        self.dataset = PreferenceDataset()
+        self.state_entropy = StateEntropy(k=self.knn_k)
+        self._last_intrinsic = float("nan")
+        self.reward_model: RewardEnsemble | None = None
+        self.replay_buffer: TrueRewardReplayBuffer | None = None
+        """The segment buffer: recent transitions with true rewards apart (not PPO's)."""
+        super().__init__(policy, env, _init_setup_model=False, **kwargs)  # type: ignore[arg-type]
+        self.query_rng = np.random.default_rng(self.seed)
+        """Draws candidate segments and uniform queries."""
+        if _init_setup_model:
+            self._setup_model()
+
+    # ----------------------------------------------------- PEBBLE's feedback rounds, shared
+    # These read segments from ``self.replay_buffer`` (here the segment buffer), ask the
+    # teacher, train the ensemble on every label and keep the counters, exactly as PEBBLE's.
+    _feedback_round = PEBBLE._feedback_round
+    _finish_round = PEBBLE._finish_round
+    round_kind = PEBBLE.round_kind
+    _kind_round = PEBBLE._kind_round
+    resume_round = PEBBLE.resume_round
+    _pairs_from_queries = PEBBLE._pairs_from_queries
+    _pool_size = PEBBLE._pool_size
+    _sample_candidates = PEBBLE._sample_candidates
+    _choose_queries = PEBBLE._choose_queries
+    _query_context = PEBBLE._query_context
+    _make_query = PEBBLE._make_query
+    _keep_answers = PEBBLE._keep_answers
+    _update_reward = PEBBLE._update_reward
+    _round_summary = PEBBLE._round_summary
+    _record_pebble = PEBBLE._record_pebble
+    _margin = PEBBLE._margin
+    _decide_true_reward_sharing = PEBBLE._decide_true_reward_sharing
+
+    # ----------------------------------------------------------------------- checks / setup
+    @staticmethod
+    def _check_spaces(policy: str | type, env: GymEnv | str | None) -> None:
+        obs_space, act_space = _spaces_of(env)
+        if act_space is not None and not isinstance(act_space, _ACTION_SPACES):
+            raise ValueError(f"env's action space must be one of "
+                             f"{[s.__name__ for s in _ACTION_SPACES]}, got {act_space}")
+        if obs_space is not None and not isinstance(obs_space, spaces.Box):
+            raise ValueError(
+                f"env's observation space must be a Box (the reward model reads flat (s, a) "
+                f"rows), got {type(obs_space).__name__}; flatten it with "
+                "gymnasium.wrappers.FlattenObservation")
+        if obs_space is not None and is_image_space(obs_space) and policy == "MlpPolicy":
+            raise ValueError(f"env's observation space {obs_space} is an image, which "
+                             "policy='MlpPolicy' cannot read well; pass policy='CnnPolicy'")
+
+    def _setup_model(self) -> None:
+        super()._setup_model()
+        self.feedback_schedule = tuple(self.feedback_schedule)  # SB3's load gives a list
+        act_dim = spaces.flatdim(self.action_space)
+        self.reward_model = RewardEnsemble(
+            spaces.flatdim(self.observation_space) + act_dim, n_members=self.reward_members,
+            hidden_sizes=self.reward_hidden, lr=self.reward_lr, precision=self.reward_precision,
+            device=self.device, seed=self.seed)
+        self.replay_buffer = TrueRewardReplayBuffer(
+            self.segment_buffer_size, self.observation_space,
+            spaces.Box(-np.inf, np.inf, (act_dim,), np.float32), device="cpu",
+            n_envs=self.n_envs)
+        self._wrap_learned_reward()
+        self._decide_true_reward_sharing()
+
+    def _wrap_learned_reward(self) -> None:
+        if self.env is not None and not isinstance(self.env, LearnedRewardVecEnv):
+            self.env = LearnedRewardVecEnv(self.env, self._observe)
+
+    def set_env(self, env: GymEnv, force_reset: bool = True) -> None:
+        """Attach ``env`` (SB3's ``set_env``), wrapped so that the learner sees learned rewards."""
+        if isinstance(env, LearnedRewardVecEnv):
+            env = env.venv
+        super().set_env(env, force_reset=force_reset)
+        self._wrap_learned_reward()
+
+    def _attach_hooks(self) -> None:
+        """Check the segment buffer (PEBBLE's rounds call this; PPO needs no replay hooks)."""
+        if not isinstance(self.replay_buffer, TrueRewardReplayBuffer):
+            raise ValueError(f"PrefPPO's segment buffer must be a TrueRewardReplayBuffer, got "
+                             f"{type(self.replay_buffer).__name__}")
+
+    def _observe(self, obs: np.ndarray, actions: np.ndarray, new_obs: np.ndarray,
+                 true_rewards: np.ndarray, dones: np.ndarray, infos: list) -> np.ndarray:
+        """File one VecEnv step in the segment buffer; the rewards PPO gets, shape (n_envs,)."""
+        buf = self.replay_buffer
+        assert buf is not None and self.reward_model is not None
+        n = self.n_envs
+        acts = flat_actions(self.action_space, actions, n)
+        next_obs = np.array(new_obs, copy=True)
+        for i in np.flatnonzero(dones):
+            if infos[i].get("terminal_observation") is not None:
+                next_obs[i] = infos[i]["terminal_observation"]
+        buf.add(obs, next_obs, acts, true_rewards, dones, infos)
+        if self.reward_ready:
+            self.interact_count += n
+            return self.reward_model.predict(np.concatenate([obs.reshape(n, -1), acts], axis=1))
+        if self.unsup_steps > 0:  # B-Pref: the entropy of the observation just filed
+            points = th.as_tensor(buf.flat_observations()).float()
+            reward = self.state_entropy(th.as_tensor(obs.reshape(n, -1)).float(), points)
+            self._last_intrinsic = float(reward.mean())
+            return reward.cpu().numpy()
+        return np.zeros(n, dtype=np.float32)
+
+    # ------------------------------------------------------------------------------ the loop
+    def learn(
+        self: SelfPrefPPO,
+        total_timesteps: int,
+        callback: MaybeCallback = None,
+        log_interval: int = 1,
+        tb_log_name: str = "PrefPPO",
+        reset_num_timesteps: bool = True,
+        progress_bar: bool = False,
+    ) -> SelfPrefPPO:
+        """Train for ``total_timesteps`` env steps (SB3's meaning of every argument).
+
+        Warns:
+            UserWarning: if the budget ends before the first feedback round.
+
+        Raises:
+            TypeError: if the model has no teacher while feedback is still due.
+        """
+        if self.teacher is None and self.feedback < self.max_feedback:
+            raise TypeError("PrefPPO has no teacher; pass one to the constructor or to "
+                            "PrefPPO.load(path, env, teacher=...)")
+        end = total_timesteps + (0 if reset_num_timesteps else self.num_timesteps)
+        first_round = max(self.unsup_steps, self.n_steps * self.n_envs)
+        if not self.reward_ready and end <= first_round:
+            warnings.warn(
+                f"PrefPPO.learn ends at env step {end}, before the first feedback round (after "
+                f"max(unsup_steps, n_steps * n_envs) = {first_round} steps): no query will be "
+                "asked; lower unsup_steps or raise total_timesteps", UserWarning, stacklevel=2)
+        return super().learn(total_timesteps=total_timesteps, callback=callback,
+                             log_interval=log_interval, tb_log_name=tb_log_name,
+                             reset_num_timesteps=reset_num_timesteps, progress_bar=progress_bar)
+
+    def collect_rollouts(self, env: VecEnv, callback: BaseCallback,
+                         rollout_buffer: RolloutBuffer, n_rollout_steps: int) -> bool:
+        """Hold a feedback round if one is due, then collect a rollout as SB3's PPO does."""
+        self._round_if_due()
+        return super().collect_rollouts(env, callback, rollout_buffer, n_rollout_steps)
+
+    def _round_if_due(self) -> None:
+        if self.feedback >= self.max_feedback:
+            return
+        if not self.reward_ready:
+            if self.num_timesteps >= self.unsup_steps and self._feedback_round(first=True):
+                if self.reset_critic:
+                    self._reset_critic()
+        elif self.interact_count >= self.num_interact and self._feedback_round(first=False):
+            self.interact_count = 0
+
+    def train(self) -> None:
+        """PPO's update: with ``unsup_n_epochs`` epochs in pre-training, none before it ends.
+
+        Without pre-training the rollouts before the first round carry no learned reward, so
+        they only fill the segment buffer (B-Pref skips that update too).
+        """
+        if self.reward_ready:
+            super().train()
+        elif self.unsup_steps > 0:
+            epochs, self.n_epochs = self.n_epochs, self.unsup_n_epochs
+            try:
+                super().train()
+            finally:
+                self.n_epochs = epochs
+
+    def _reset_critic(self) -> None:
+        """Re-initialize the value network (B-Pref's ``reset_value``) and its Adam moments."""
+        value_parts = [self.policy.mlp_extractor.value_net, self.policy.value_net]
+        params = []
+        for part in value_parts:
+            for module in part.modules():
+                if isinstance(module, th.nn.Linear):
+                    module.reset_parameters()
+            params += list(part.parameters())
+        for p in params:
+            self.policy.optimizer.state.pop(p, None)
+
+    # ------------------------------------------------------------------------------- logging
+    def dump_logs(self, iteration: int = 0) -> None:
+        """Record the ``pebble/`` keys, then write the logs as SB3 does."""
+        self._record_pebble()
+        super().dump_logs(iteration)
+
+    # --------------------------------------------------------------------------- persistence
+    def _excluded_save_params(self) -> list[str]:
+        return [*super()._excluded_save_params(), "teacher", "reward_model"]
+
+    def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
+        state_dicts, variables = super()._get_torch_save_params()
+        return [*state_dicts, "reward_model.members", "reward_model.optimizer"], variables
+
+    def save_replay_buffer(self, path: str | Path) -> None:
+        """Pickle the segment buffer (true rewards included), as SB3's off-policy learners do."""
+        assert self.replay_buffer is not None
+        save_to_pkl(path, self.replay_buffer, self.verbose)
+
+    def load_replay_buffer(self, path: str | Path) -> None:
+        """Load a segment buffer saved by :meth:`save_replay_buffer`.
+
+        Raises:
+            ValueError: if it is not a TrueRewardReplayBuffer of this model's env count.
+        """
+        buf = load_from_pkl(path, self.verbose)
+        if not isinstance(buf, TrueRewardReplayBuffer) or buf.n_envs != self.n_envs:
+            raise ValueError(f"{path} holds no TrueRewardReplayBuffer of {self.n_envs} envs")
+        self.replay_buffer = buf
+
+    @classmethod
+    def load(  # type: ignore[override]
+        cls: type[SelfPrefPPO],
+        path: str | Path,
+        env: GymEnv | None = None,
+        device: th.device | str = "auto",
+        custom_objects: dict[str, Any] | None = None,
+        print_system_info: bool = False,
+        force_reset: bool = True,
+        *,
+        teacher: ComparisonTeacher | None = None,
+        **kwargs: Any,
+    ) -> SelfPrefPPO:
+        """Load a saved PrefPPO: policy, reward ensemble, counters and labels.
+
+        As :meth:`agents.PEBBLE.load`: pass the teacher again, load the segment buffer with
+        :meth:`load_replay_buffer`, continue with ``learn(n, reset_num_timesteps=False)``.
+        """
+        model = super().load(path, env=env, device=device, custom_objects=custom_objects,
+                             print_system_info=print_system_info, force_reset=force_reset,
+                             teacher=teacher, **kwargs)
+        _check_teacher(teacher, model.feedback_schedule)
+        model._decide_true_reward_sharing()
+        return model

@@ -1,0 +1,237 @@
+#!/usr/bin/env python
+"""PrefPPO against PPO on the true reward, CartPole-v1, same PPO, same env steps, several seeds.
+
+    python bench/prefppo_cartpole.py run --seeds 0 1 2 --out bench/results/prefppo_cartpole.csv
+    python bench/prefppo_cartpole.py table bench/results/prefppo_cartpole.csv
+    python bench/prefppo_cartpole.py figure bench/results/prefppo_cartpole.csv docs/images/prefppo_cartpole.png
+    python bench/prefppo_cartpole.py power bench/results/prefppo_cartpole.csv
+
+Both learners run the same PPO (rl-baselines3-zoo's CartPole-v1 hyperparameters: 8 envs,
+``n_steps=32``, ``batch_size=256``, ``gae_lambda=0.8``, ``gamma=0.98``, ``n_epochs=20``,
+``ent_coef=0``, learning rate 1e-3 and clip range 0.2, both decayed linearly; 64x64 networks)
+for ``--steps`` env steps:
+
+- PPO trains on CartPole-v1 and its true reward;
+- PrefPPO trains on ``prefenvs/CartPoleFixedHorizon-v0`` (CartPole-v1 without its termination
+  signal, which fixed-length segments cannot see; see :mod:`prefenvs.envs.fixed_horizon`) with
+  the rational scripted teacher (``ScriptedTeacher("oracle")``) comparing 25-step segments, at
+  most ``--labels`` queries, ``--batch`` per round every ``--interact`` steps, no pre-training.
+
+Every ``--eval-every`` steps each policy plays ``--eval-episodes`` deterministic episodes of
+CartPole-v1 itself (seeded apart from training); the CSV holds one row per (learner, seed,
+evaluation). The table reports the final evaluation's mean over seeds with a 95% t interval,
+and PrefPPO's ratio to PPO. ``power`` gives the seeds a one-sided test of "PrefPPO >= 90% of
+PPO" needs at the pilot's variance.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+FIELDS = ["learner", "seed", "timestep", "labels", "eval_return", "seconds"]
+LEARNERS = {"ppo": "PPO (true reward)", "prefppo": "PrefPPO (scripted teacher)"}
+
+
+def _ppo_kwargs(seed: int) -> dict[str, Any]:
+    from stable_baselines3.common.utils import get_linear_fn
+
+    return dict(n_steps=32, batch_size=256, gae_lambda=0.8, gamma=0.98, n_epochs=20,
+                ent_coef=0.0, learning_rate=get_linear_fn(1e-3, 0.0, 1.0),
+                clip_range=get_linear_fn(0.2, 0.0, 1.0),
+                policy_kwargs={"net_arch": [64, 64]}, seed=seed, verbose=0)
+
+
+def run_one(learner: str, seed: int, args: argparse.Namespace) -> list[dict[str, Any]]:
+    """Train one learner for one seed; its evaluation rows."""
+    import gymnasium as gym
+    import torch as th
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.evaluation import evaluate_policy
+    from stable_baselines3.common.monitor import Monitor
+
+    import prefenvs  # noqa: F401  (registers prefenvs/ ids)
+    from agents import PrefPPO
+    from oracles import ScriptedTeacher
+
+    th.set_num_threads(1)
+    eval_env = Monitor(gym.make("CartPole-v1"))
+    eval_env.reset(seed=seed + 10_000)
+    rows: list[dict[str, Any]] = []
+    start = time.perf_counter()
+
+    class Evaluate(BaseCallback):
+        def _on_step(self) -> bool:
+            if self.num_timesteps % args.eval_every < self.training_env.num_envs:
+                mean, _ = evaluate_policy(self.model, eval_env, args.eval_episodes)
+                rows.append({"learner": learner, "seed": seed, "timestep": self.num_timesteps,
+                             "labels": getattr(self.model, "labeled_feedback", 0),
+                             "eval_return": float(mean),
+                             "seconds": round(time.perf_counter() - start, 1)})
+            return True
+
+    if learner == "ppo":
+        model: Any = PPO("MlpPolicy", make_vec_env("CartPole-v1", n_envs=8, seed=seed),
+                         **_ppo_kwargs(seed))
+    else:
+        env = make_vec_env("prefenvs/CartPoleFixedHorizon-v0", n_envs=8, seed=seed)
+        model = PrefPPO("MlpPolicy", env, ScriptedTeacher("oracle", rng=seed),
+                        max_feedback=args.labels, reward_batch=args.batch,
+                        num_interact=args.interact, segment_len=25, unsup_steps=0,
+                        reward_hidden=(64, 64, 64), reward_max_epochs=50, **_ppo_kwargs(seed))
+    model.learn(args.steps, callback=Evaluate())
+    return rows
+
+
+def cmd_run(args: argparse.Namespace) -> None:
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    done = set()
+    if out.is_file():  # resume: skip (learner, seed) pairs already written
+        with out.open() as f:
+            done = {(r["learner"], int(r["seed"])) for r in csv.DictReader(f)}
+    for seed in args.seeds:
+        for learner in args.learners:
+            if (learner, seed) in done:
+                continue
+            rows = run_one(learner, seed, args)
+            new = not out.is_file()
+            with out.open("a", newline="") as f:
+                writer = csv.DictWriter(f, FIELDS)
+                if new:
+                    writer.writeheader()
+                writer.writerows(rows)
+            print(f"{learner} seed {seed}: final {rows[-1]['eval_return']:.1f} "
+                  f"({rows[-1]['seconds']:.0f} s, {rows[-1]['labels']} labels)", flush=True)
+
+
+def _finals(path: str) -> dict[str, dict[int, dict[str, float]]]:
+    """learner -> seed -> the row of its last evaluation."""
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    out: dict[str, dict[int, dict[str, float]]] = {}
+    for r in rows:
+        seeds = out.setdefault(r["learner"], {})
+        seed = int(r["seed"])
+        if seed not in seeds or int(r["timestep"]) >= seeds[seed]["timestep"]:
+            seeds[seed] = {k: float(r[k]) for k in ("timestep", "labels", "eval_return",
+                                                      "seconds")}
+    return out
+
+
+def _ci(values: list[float]) -> tuple[float, float]:
+    from scipy import stats
+
+    v = np.asarray(values, dtype=float)
+    if len(v) < 2:
+        return float(v.mean()), float("nan")
+    return float(v.mean()), float(stats.t.ppf(0.975, len(v) - 1) * v.std(ddof=1) / np.sqrt(len(v)))
+
+
+def table(path: str) -> str:
+    """The markdown table of a results CSV (final evaluation, mean over seeds, 95% CI)."""
+    finals = _finals(path)
+    lines = ["| learner | seeds | env steps | labels | final CartPole-v1 return (95% CI) | "
+             "seconds per run |", "|---|---|---|---|---|---|"]
+    means = {}
+    for learner in [k for k in LEARNERS if k in finals]:
+        per_seed = finals[learner]
+        returns = [r["eval_return"] for r in per_seed.values()]
+        mean, half = _ci(returns)
+        means[learner] = mean
+        first = next(iter(per_seed.values()))
+        lines.append(
+            f"| {LEARNERS[learner]} | {len(per_seed)} | {int(first['timestep'])} | "
+            f"{int(max(r['labels'] for r in per_seed.values()))} | {mean:.1f} ± {half:.1f} | "
+            f"{np.mean([r['seconds'] for r in per_seed.values()]):.0f} |")
+    if {"ppo", "prefppo"} <= means.keys():
+        pref = [r["eval_return"] for r in finals["prefppo"].values()]
+        lines += ["", f"PrefPPO / PPO: {means['prefppo'] / means['ppo']:.3f} "
+                  f"(per seed, PrefPPO's worst: {min(pref):.1f}; the goal is >= 0.9)"]
+    return "\n".join(lines)
+
+
+def power(path: str, alpha: float = 0.05, target: float = 0.8) -> str:
+    """Seeds a one-sided t test of mean(PrefPPO) - 0.9 mean(PPO) > 0 needs (normal approx.)."""
+    from scipy import stats
+
+    finals = _finals(path)
+    ppo = np.array([r["eval_return"] for r in finals["ppo"].values()])
+    pref = np.array([r["eval_return"] for r in finals["prefppo"].values()])
+    effect = pref.mean() - 0.9 * ppo.mean()
+    sd = math.sqrt(pref.var(ddof=1) + 0.81 * ppo.var(ddof=1)) if len(pref) > 1 else float("nan")
+    z = stats.norm.ppf(1 - alpha) + stats.norm.ppf(target)
+    n = math.ceil((z * sd / effect) ** 2) if effect > 0 and sd > 0 else float("nan")
+    return (f"pilot: PrefPPO {pref.mean():.1f} (sd {pref.std(ddof=1):.1f}), PPO {ppo.mean():.1f} "
+            f"(sd {ppo.std(ddof=1):.1f}); margin over 90% {effect:.1f}; seeds for power "
+            f"{target} at alpha {alpha}: {n} (we run max(n, 3))")
+
+
+def figure(path: str, image: str) -> None:
+    """Learning curves: CartPole-v1 return against env steps, mean and seeds per learner."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for learner, colour in [("ppo", "tab:gray"), ("prefppo", "tab:blue")]:
+        mine = [r for r in rows if r["learner"] == learner]
+        seeds = sorted({int(r["seed"]) for r in mine})
+        for seed in seeds:
+            curve = [r for r in mine if int(r["seed"]) == seed]
+            ax.plot([int(r["timestep"]) for r in curve], [float(r["eval_return"]) for r in curve],
+                    color=colour, alpha=0.3, lw=0.8)
+        steps = sorted({int(r["timestep"]) for r in mine})
+        ax.plot(steps, [np.mean([float(r["eval_return"]) for r in mine
+                                 if int(r["timestep"]) == t]) for t in steps],
+                color=colour, lw=2, label=f"{LEARNERS[learner]}, mean of {len(seeds)}")
+    ax.set_xlabel("env steps")
+    ax.set_ylabel("CartPole-v1 return (deterministic)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(image, dpi=100)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    sub = parser.add_subparsers(dest="cmd", required=True)
+    run = sub.add_parser("run")
+    run.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    run.add_argument("--learners", nargs="+", default=list(LEARNERS), choices=list(LEARNERS))
+    run.add_argument("--steps", type=int, default=50_000)
+    run.add_argument("--labels", type=int, default=200)
+    run.add_argument("--batch", type=int, default=20)
+    run.add_argument("--interact", type=int, default=4096)
+    run.add_argument("--eval-every", type=int, default=5000)
+    run.add_argument("--eval-episodes", type=int, default=5)
+    run.add_argument("--out", default="bench/results/prefppo_cartpole.csv")
+    for name in ("table", "power"):
+        sub.add_parser(name).add_argument("csv")
+    fig = sub.add_parser("figure")
+    fig.add_argument("csv")
+    fig.add_argument("image")
+    args = parser.parse_args()
+    if args.cmd == "run":
+        cmd_run(args)
+    elif args.cmd == "table":
+        print(table(args.csv))
+    elif args.cmd == "power":
+        print(power(args.csv))
+    else:
+        figure(args.csv, args.image)
+
+
+if __name__ == "__main__":
+    main()
