@@ -40,11 +40,11 @@ LEARNERS = {"ppo": "PPO (true reward)", "prefppo": "PrefPPO (scripted teacher)"}
 
 
 def _ppo_kwargs(seed: int) -> dict[str, Any]:
-    from stable_baselines3.common.utils import get_linear_fn
+    from stable_baselines3.common.utils import LinearSchedule
 
     return dict(n_steps=32, batch_size=256, gae_lambda=0.8, gamma=0.98, n_epochs=20,
-                ent_coef=0.0, learning_rate=get_linear_fn(1e-3, 0.0, 1.0),
-                clip_range=get_linear_fn(0.2, 0.0, 1.0),
+                ent_coef=0.0, learning_rate=LinearSchedule(1e-3, 0.0, 1.0),
+                clip_range=LinearSchedule(0.2, 0.0, 1.0),
                 policy_kwargs={"net_arch": [64, 64]}, seed=seed, verbose=0)
 
 

@@ -143,6 +143,8 @@ class PpoSettings(StrictModel):
     clip_range: float = Field(0.2, gt=0)
     ent_coef: float = Field(0.0, ge=0)
     use_sde: bool = False
+    linear_decay: bool = False
+    """Decay ``learning_rate`` and ``clip_range`` linearly to 0 (rl-baselines3-zoo's ``lin_``)."""
     net_arch: list[int] = [64, 64]
     unsup_n_epochs: int = Field(50, ge=1)
     """PPO epochs per update during pre-training (B-Pref's ``--unsuper-n-epochs``)."""

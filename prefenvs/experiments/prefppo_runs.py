@@ -22,6 +22,11 @@ def ppo_kwargs(ppo: Any, seed: int, verbose: int, device: str) -> dict[str, Any]
     net_arch = settings.pop("net_arch")
     for own in ("n_envs", "unsup_n_epochs", "segment_buffer_size"):
         settings.pop(own)
+    if settings.pop("linear_decay"):
+        from stable_baselines3.common.utils import LinearSchedule
+
+        for name in ("learning_rate", "clip_range"):
+            settings[name] = LinearSchedule(settings[name], 0.0, 1.0)
     return {**settings, "policy_kwargs": {"net_arch": net_arch}, "seed": seed,
             "verbose": max(0, verbose - 1), "device": device}
 
