@@ -5,6 +5,7 @@
     python bench/prefppo_cartpole.py table bench/results/prefppo_cartpole.csv
     python bench/prefppo_cartpole.py figure bench/results/prefppo_cartpole.csv docs/images/prefppo_cartpole.png
     python bench/prefppo_cartpole.py power bench/results/prefppo_cartpole.csv
+    python bench/prefppo_cartpole.py docs bench/results/prefppo_cartpole.csv docs/prefppo.md
 
 Both learners run the same PPO (rl-baselines3-zoo's CartPole-v1 hyperparameters: 8 envs,
 ``n_steps=32``, ``batch_size=256``, ``gae_lambda=0.8``, ``gamma=0.98``, ``n_epochs=20``,
@@ -21,7 +22,8 @@ Every ``--eval-every`` steps each policy plays ``--eval-episodes`` deterministic
 CartPole-v1 itself (seeded apart from training); the CSV holds one row per (learner, seed,
 evaluation). The table reports the final evaluation's mean over seeds with a 95% t interval,
 and PrefPPO's ratio to PPO. ``power`` gives the seeds a one-sided test of "PrefPPO >= 90% of
-PPO" needs at the pilot's variance.
+PPO" needs at the pilot's variance. ``docs`` writes the table and the power line into the
+docs page between its ``<!-- table`` and ``<!-- end table -->`` markers.
 """
 
 from __future__ import annotations
@@ -175,6 +177,23 @@ def power(path: str, alpha: float = 0.05, target: float = 0.8) -> str:
             f"{target} at alpha {alpha}: {n} (we run max(n, 3))")
 
 
+START, END = "<!-- table: generated", "<!-- end table -->"
+
+
+def docs_block(path: str) -> str:
+    """What ``docs`` writes between the markers: the table, then the power analysis."""
+    return f"{table(path)}\n\n{power(path)}\n"
+
+
+def write_docs(path: str, page: str) -> None:
+    """Replace the generated block of ``page`` by :func:`docs_block` of ``path``."""
+    text = Path(page).read_text()
+    head, rest = text.split(START, 1)
+    marker, _, _ = rest.partition("\n")
+    _, tail = rest.split(END, 1)
+    Path(page).write_text(f"{head}{START}{marker}\n{docs_block(path)}{END}{tail}")
+
+
 def figure(path: str, image: str) -> None:
     """Learning curves: CartPole-v1 return against env steps, mean and seeds per learner."""
     import matplotlib
@@ -222,6 +241,9 @@ def main() -> None:
     fig = sub.add_parser("figure")
     fig.add_argument("csv")
     fig.add_argument("image")
+    page = sub.add_parser("docs")
+    page.add_argument("csv")
+    page.add_argument("page")
     args = parser.parse_args()
     if args.cmd == "run":
         cmd_run(args)
@@ -229,6 +251,8 @@ def main() -> None:
         print(table(args.csv))
     elif args.cmd == "power":
         print(power(args.csv))
+    elif args.cmd == "docs":
+        write_docs(args.csv, args.page)
     else:
         figure(args.csv, args.image)
 

@@ -5,10 +5,10 @@ is: every step inside an episode is rewarded 1, so every segment returns its len
 comparison says anything; the task lives in the termination. Christiano et al. (2017, App. A)
 and imitation's ``seals`` environments remove such variable-length episodes for preference
 learning; this env does the same for CartPole-v1: episodes always last ``max_episode_steps``
-(500) steps, the physics goes on after the pole falls, and the reward of a step is 1 while the
-state is inside CartPole-v1's termination bounds (|x| <= 2.4, |theta| <= 12 degrees) and 0
-outside. A policy's return here is at least its CartPole-v1 return (a fall that recovers counts
-again); learners trained here are evaluated on CartPole-v1 itself.
+(500) steps, the physics goes on after the pole falls, and a step is rewarded 1 when it starts
+inside CartPole-v1's termination bounds, else 0. A policy's return here is at least its
+CartPole-v1 return (equal unless the cart re-enters the bounds after a fall); learners trained
+here are evaluated on CartPole-v1 itself.
 """
 
 from __future__ import annotations
@@ -23,7 +23,16 @@ __all__ = ["FixedHorizonCartPole"]
 
 
 class FixedHorizonCartPole(gym.Wrapper):
-    """CartPole-v1's dynamics and observations, never terminating (see the module docs).
+    """CartPole-v1 for preference learning: fixed-length episodes, no termination signal.
+
+    Its dynamics, observations and actions are CartPole-v1's; episodes always last 500 steps
+    (the registered ``max_episode_steps``) and the physics goes on after the pole falls. A
+    step's reward is 1 when it starts inside CartPole-v1's termination bounds (|x| <= 2.4,
+    |theta| <= 12 degrees), else 0, as CartPole-v1 rewards every step up to and including the
+    one that leaves them: a policy that falls and stays down gets its CartPole-v1 return here.
+    So fixed-length segments tell a balancing policy from a falling one (on CartPole-v1 every
+    segment returns its length). This is
+    Christiano et al. (2017)'s and imitation's ``seals`` treatment of variable-length episodes.
 
     Args:
         render_mode: as :class:`gymnasium.envs.classic_control.cartpole.CartPoleEnv`.
@@ -33,9 +42,18 @@ class FixedHorizonCartPole(gym.Wrapper):
         super().__init__(CartPoleEnv(render_mode=render_mode))
         self.base: CartPoleEnv = self.env.unwrapped  # type: ignore[assignment]
 
+    def _inside(self, obs: np.ndarray) -> bool:
+        x, _, theta, _ = (float(v) for v in obs)
+        return abs(x) <= self.base.x_threshold and abs(theta) <= self.base.theta_threshold_radians
+
+    def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict[str, Any]]:
+        obs, info = self.env.reset(**kwargs)
+        self._was_inside = self._inside(obs)
+        return obs, info
+
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         obs, _, _, truncated, info = self.env.step(action)
         self.base.steps_beyond_terminated = None  # no "step after termination" warning
-        x, _, theta, _ = (float(v) for v in obs)
-        inside = abs(x) <= self.base.x_threshold and abs(theta) <= self.base.theta_threshold_radians
-        return obs, float(inside), False, truncated, info
+        reward = float(self._was_inside)
+        self._was_inside = self._inside(obs)
+        return obs, reward, False, truncated, info
