@@ -1,4 +1,4 @@
-"""PrefPPO (B-Pref's on-policy baseline, Lee et al. 2021) on stable-baselines3: PPO on a learned reward.
+"""PrefPPO (B-Pref's on-policy baseline, Lee et al. 2021): SB3's PPO on a learned reward.
 
 The on-policy counterpart of :class:`agents.PEBBLE`, with the same reward ensemble, teacher
 protocol, feedback kinds, query selection, logger keys and resume. It takes discrete
@@ -59,8 +59,8 @@ import numpy as np
 import torch as th
 from gymnasium import spaces
 from stable_baselines3 import PPO
-from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.buffers import RolloutBuffer
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.preprocessing import is_image_space
 from stable_baselines3.common.save_util import load_from_pkl, save_to_pkl
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback

@@ -3,7 +3,8 @@
 
     python bench/prefppo_cartpole.py run --seeds 0 1 2 --out bench/results/prefppo_cartpole.csv
     python bench/prefppo_cartpole.py table bench/results/prefppo_cartpole.csv
-    python bench/prefppo_cartpole.py figure bench/results/prefppo_cartpole.csv docs/images/prefppo_cartpole.png
+    python bench/prefppo_cartpole.py figure bench/results/prefppo_cartpole.csv \
+        docs/images/prefppo_cartpole.png
     python bench/prefppo_cartpole.py power bench/results/prefppo_cartpole.csv
     python bench/prefppo_cartpole.py docs bench/results/prefppo_cartpole.csv docs/prefppo.md
 

@@ -14,6 +14,7 @@ Monitor wrappers beneath it still record the true episode returns (SB3's
 from __future__ import annotations
 
 from collections.abc import Callable
+
 import numpy as np
 from gymnasium import spaces
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
@@ -67,15 +68,18 @@ class LearnedRewardVecEnv(VecEnvWrapper):
         self._actions: np.ndarray | None = None
 
     def reset(self) -> VecEnvObs:
+        """Reset ``venv``; its observations are the next step's (s of (s, a))."""
         obs = self.venv.reset()
         self._obs = np.asarray(obs)
         return obs
 
     def step_async(self, actions: np.ndarray) -> None:
+        """Step ``venv`` with ``actions`` (kept for ``observe``)."""
         self._actions = np.asarray(actions)
         self.venv.step_async(actions)
 
     def step_wait(self) -> VecEnvStepReturn:
+        """``venv``'s step with ``observe``'s rewards in place of the true ones."""
         obs, true_rewards, dones, infos = self.venv.step_wait()
         if self._obs is None or self._actions is None:
             raise RuntimeError("LearnedRewardVecEnv.step_wait before reset() and step_async()")

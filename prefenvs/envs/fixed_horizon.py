@@ -47,11 +47,13 @@ class FixedHorizonCartPole(gym.Wrapper):
         return abs(x) <= self.base.x_threshold and abs(theta) <= self.base.theta_threshold_radians
 
     def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict[str, Any]]:
+        """CartPole-v1's reset."""
         obs, info = self.env.reset(**kwargs)
         self._was_inside = self._inside(obs)
         return obs, info
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """CartPole-v1's step, never terminated, rewarded 1 if it started inside the bounds."""
         obs, _, _, truncated, info = self.env.step(action)
         self.base.steps_beyond_terminated = None  # no "step after termination" warning
         reward = float(self._was_inside)

@@ -130,7 +130,8 @@ class SacSettings(StrictModel):
 
 class PpoSettings(StrictModel):
     """The PPO underneath PrefPPO (``learner: prefppo``): stable-baselines3 arguments, SB3's
-    defaults, plus the envs per rollout and PrefPPO's pre-training epochs."""
+    defaults, plus the envs per rollout and PrefPPO's pre-training epochs.
+    """
 
     n_envs: int = Field(1, ge=1)
     """Envs of the VecEnv (``make_vec_env``), stepped together."""
