@@ -129,8 +129,10 @@ class SacSettings(StrictModel):
 
 
 class PpoSettings(StrictModel):
-    """The PPO underneath PrefPPO (``learner: prefppo``): stable-baselines3 arguments, SB3's
-    defaults, plus the envs per rollout and PrefPPO's pre-training epochs.
+    """The PPO underneath PrefPPO (``learner: prefppo``).
+
+    stable-baselines3 arguments with SB3's defaults, plus the envs per rollout and PrefPPO's
+    pre-training epochs and segment buffer.
     """
 
     n_envs: int = Field(1, ge=1)

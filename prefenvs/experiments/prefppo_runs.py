@@ -49,7 +49,9 @@ def prefppo_builder(ppo: Any, feedback: dict[str, Any], make_env: Callable[[], A
             budget's ``max_feedback`` and ``reward_batch`` and a ``feedback_kind``).
         make_env: makes one env of the task.
         teacher: the (recording) teacher.
-        seed, verbose, device: of the run.
+        seed: the run's seed (PPO's and the envs').
+        verbose: 0 silent, 2 also the rounds.
+        device: torch device of the policy and the ensemble.
     """
     from agents.prefppo import PrefPPO
 

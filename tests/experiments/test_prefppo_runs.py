@@ -1,4 +1,4 @@
-"""``learner: prefppo`` in the pebble and feedback_kinds experiment kinds: runs, baselines, resume."""
+"""``learner: prefppo`` in the pebble and feedback_kinds experiment kinds: baseline, resume."""
 
 import collections
 import csv
