@@ -396,7 +396,8 @@ def _train_ppo(config: PebbleConfig, seed: int, out: Path, verbose: int,
     rows: list[dict[str, Any]] = []
     model, seconds = train_ppo_baseline(
         config.ppo, lambda: _make_env(config, seed, config.eval_env_id), config.total_timesteps,
-        seed, verbose, config.sac.device, logs=out / "logs" / f"ppo-seed{seed}",
+        seed, verbose, config.sac.device, logger=run_logger(out / "logs" / f"ppo-seed{seed}",
+                                                            verbose),
         callback=_evaluation_callback(config, seed, "ppo", eval_env, rows))
     model.save(out / f"ppo_seed{seed}.zip")
     result = {"seed": seed, "learner": "ppo", "rows": rows, "seconds": seconds, "feedback": 0,

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any
 
 __all__ = ["make_vec", "prefppo_builder", "ppo_kwargs", "train_ppo_baseline"]
@@ -63,19 +62,17 @@ def prefppo_builder(ppo: Any, feedback: dict[str, Any], make_env: Callable[[], A
 
 def train_ppo_baseline(ppo: Any, make_env: Callable[[], Any], total_timesteps: int, seed: int,
                        verbose: int, device: str, callback: Any = None,
-                       logs: Path | None = None) -> tuple[Any, float]:
+                       logger: Any = None) -> tuple[Any, float]:
     """SB3's PPO with the run's PPO settings on the true reward; ``(model, seconds)``.
 
     Not checkpointed (PPO keeps no replay buffer; a crashed baseline starts again).
     """
     from stable_baselines3 import PPO
 
-    from prefenvs.experiments.pebble import run_logger
-
     model = PPO("MlpPolicy", make_vec(make_env, ppo.n_envs, seed),
                 **ppo_kwargs(ppo, seed, verbose, device))
-    if logs is not None:
-        model.set_logger(run_logger(logs, verbose))
+    if logger is not None:  # an SB3 Logger (e.g. pebble's run_logger)
+        model.set_logger(logger)
     start = time.perf_counter()
     model.learn(total_timesteps, callback=callback)
     return model, time.perf_counter() - start
