@@ -172,10 +172,16 @@ def power(path: str, alpha: float = 0.05, target: float = 0.8) -> str:
     effect = pref.mean() - 0.9 * ppo.mean()
     sd = math.sqrt(pref.var(ddof=1) + 0.81 * ppo.var(ddof=1)) if len(pref) > 1 else float("nan")
     z = stats.norm.ppf(1 - alpha) + stats.norm.ppf(target)
-    n = math.ceil((z * sd / effect) ** 2) if effect > 0 and sd > 0 else float("nan")
-    return (f"pilot: PrefPPO {pref.mean():.1f} (sd {pref.std(ddof=1):.1f}), PPO {ppo.mean():.1f} "
-            f"(sd {ppo.std(ddof=1):.1f}); margin over 90% {effect:.1f}; seeds for power "
-            f"{target} at alpha {alpha}: {n} (we run max(n, 3))")
+    if effect <= 0:
+        verdict = "PrefPPO is below 90% of PPO: no number of seeds shows it reaching it"
+    elif sd == 0:
+        verdict = "no variance across the seeds: the floor of 3 seeds suffices"
+    else:
+        verdict = f"{math.ceil((z * sd / effect) ** 2)} seeds suffice (we run at least 3)"
+    return (f"Power analysis (one-sided test of mean PrefPPO - 0.9 mean PPO > 0, alpha {alpha}, "
+            f"power {target}, from these {len(pref)} seeds): PrefPPO {pref.mean():.1f} "
+            f"(sd {pref.std(ddof=1):.1f}), PPO {ppo.mean():.1f} (sd {ppo.std(ddof=1):.1f}), "
+            f"margin over 90% {effect:.1f}; {verdict}.")
 
 
 START, END = "<!-- table: generated", "<!-- end table -->"

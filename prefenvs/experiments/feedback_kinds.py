@@ -265,7 +265,8 @@ def _train_one(data: dict[str, Any], task_index: int, kind: str, budget: int, se
                         config.eval_episodes, 20_000 + seed)
         rng = np.random.default_rng(seed)
         space = eval_env.action_space
-        rand = _evaluate((lambda o: int(rng.integers(space.n))) if hasattr(space, "n") else
+        discrete = hasattr(space, "n")  # uniform random actions, discrete or Box
+        rand = _evaluate((lambda o: int(space.start + rng.integers(space.n))) if discrete else
                          (lambda o: rng.uniform(space.low, space.high).astype(space.dtype)),
                          eval_env, config.eval_episodes, 20_000 + seed)
         result = {**base, "queries": 0, "labels": 0, "eval_return": ret, "random_return": rand,
