@@ -5,10 +5,9 @@ is: every step inside an episode is rewarded 1, so every segment returns its len
 comparison says anything; the task lives in the termination. Christiano et al. (2017, App. A)
 and imitation's ``seals`` environments remove such variable-length episodes for preference
 learning; this env does the same for CartPole-v1: episodes always last ``max_episode_steps``
-(500) steps, the physics goes on after the pole falls, and a step is rewarded 1 when it starts
-inside CartPole-v1's termination bounds, else 0. A policy's return here is at least its
-CartPole-v1 return (equal unless the cart re-enters the bounds after a fall); learners trained
-here are evaluated on CartPole-v1 itself.
+(500) steps, a step is rewarded 1 when it starts inside CartPole-v1's termination bounds, and
+the state that leaves them is absorbing (reward 0 ever after). A policy's return here is its
+CartPole-v1 return; learners trained here are evaluated on CartPole-v1 itself.
 """
 
 from __future__ import annotations
@@ -26,10 +25,12 @@ class FixedHorizonCartPole(gym.Wrapper):
     """CartPole-v1 for preference learning: fixed-length episodes, no termination signal.
 
     Its dynamics, observations and actions are CartPole-v1's; episodes always last 500 steps
-    (the registered ``max_episode_steps``) and the physics goes on after the pole falls. A
-    step's reward is 1 when it starts inside CartPole-v1's termination bounds (|x| <= 2.4,
-    |theta| <= 12 degrees), else 0, as CartPole-v1 rewards every step up to and including the
-    one that leaves them: a policy that falls and stays down gets its CartPole-v1 return here.
+    (the registered ``max_episode_steps``). A step's reward is 1 when it starts inside
+    CartPole-v1's termination bounds (|x| <= 2.4, |theta| <= 12 degrees), as CartPole-v1
+    rewards every step up to and including the one that leaves them; the state that left them
+    is absorbing (the observation stays, every later step is rewarded 0), so the return is
+    CartPole-v1's and the observations stay where CartPole-v1 has them (letting the physics go
+    on lets a learned reward extrapolate to a cart that runs off, which PrefPPO then seeks).
     So fixed-length segments tell a balancing policy from a falling one (on CartPole-v1 every
     segment returns its length). This is
     Christiano et al. (2017)'s and imitation's ``seals`` treatment of variable-length episodes.
@@ -50,12 +51,19 @@ class FixedHorizonCartPole(gym.Wrapper):
         """CartPole-v1's reset."""
         obs, info = self.env.reset(**kwargs)
         self._was_inside = self._inside(obs)
+        self._frozen = np.array(obs, copy=True)
         return obs, info
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        """CartPole-v1's step, never terminated, rewarded 1 if it started inside the bounds."""
+        """CartPole-v1's step, never terminated, rewarded 1 if it started inside the bounds.
+
+        Once outside, the state is absorbing: the observation stays the one that left the
+        bounds and every step is rewarded 0.
+        """
+        if not self._was_inside:
+            return self._frozen.copy(), 0.0, False, False, {}
         obs, _, _, truncated, info = self.env.step(action)
         self.base.steps_beyond_terminated = None  # no "step after termination" warning
-        reward = float(self._was_inside)
         self._was_inside = self._inside(obs)
-        return obs, reward, False, truncated, info
+        self._frozen = np.array(obs, copy=True)
+        return obs, 1.0, False, truncated, info

@@ -1,4 +1,5 @@
-"""The fixed-horizon CartPole: CartPole-v1's steps and rewards until it would end, then 0s."""
+"""The fixed-horizon CartPole: CartPole-v1's steps and rewards until it would end, then an
+absorbing state rewarded 0 until step 500."""
 
 import gymnasium as gym
 import numpy as np
@@ -23,8 +24,11 @@ def test_it_follows_cartpole_v1_then_keeps_going_without_reward():
             assert r_f == r_p == 1.0
             total_p += r_p
             done_p = t_p
+        else:  # absorbing: CartPole-v1's last observation, no reward
+            np.testing.assert_array_equal(obs_f, obs_p)
+            assert r_f == 0.0
         if trunc:
             break
     assert steps == 500 and 0 < total_p < 50
-    assert total_f == total_p  # the pole never comes back: the same return
+    assert total_f == total_p  # CartPole-v1's return
 
