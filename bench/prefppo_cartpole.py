@@ -2,11 +2,12 @@
 """PrefPPO against PPO on the true reward, CartPole-v1, same PPO, same env steps, several seeds.
 
     python bench/prefppo_cartpole.py run --seeds 0 1 2 --out bench/results/prefppo_cartpole.csv
-    python bench/prefppo_cartpole.py table bench/results/prefppo_cartpole.csv
+    python bench/prefppo_cartpole.py summary bench/results/prefppo_cartpole.csv \
+        bench/results/prefppo_cartpole_summary.csv
     python bench/prefppo_cartpole.py figure bench/results/prefppo_cartpole.csv \
         docs/images/prefppo_cartpole.png
     python bench/prefppo_cartpole.py power bench/results/prefppo_cartpole.csv
-    python bench/prefppo_cartpole.py docs bench/results/prefppo_cartpole.csv docs/prefppo.md
+    python tools/doc_tables.py  # docs/prefppo.md's table from the summary CSV
 
 Both learners run the same PPO (rl-baselines3-zoo's CartPole-v1 hyperparameters: 8 envs,
 ``n_steps=32``, ``batch_size=256``, ``gae_lambda=0.8``, ``gamma=0.98``, ``n_epochs=20``,
@@ -21,10 +22,10 @@ for ``--steps`` env steps:
 
 Every ``--eval-every`` steps each policy plays ``--eval-episodes`` deterministic episodes of
 CartPole-v1 itself (seeded apart from training); the CSV holds one row per (learner, seed,
-evaluation). The table reports the final evaluation's mean over seeds with a 95% t interval,
-and PrefPPO's ratio to PPO. ``power`` gives the seeds a one-sided test of "PrefPPO >= 90% of
-PPO" needs at the pilot's variance. ``docs`` writes the table and the power line into the
-docs page between its ``<!-- table`` and ``<!-- end table -->`` markers.
+evaluation). ``summary`` writes, per learner, the final evaluation's mean over seeds with a
+95% t interval and its ratio to PPO's (the CSV of the docs table). ``power`` gives the seeds
+a one-sided test of "PrefPPO >= 90% of
+PPO" needs at the pilot's variance.
 """
 
 from __future__ import annotations
@@ -139,27 +140,34 @@ def _ci(values: list[float]) -> tuple[float, float]:
     return float(v.mean()), float(stats.t.ppf(0.975, len(v) - 1) * v.std(ddof=1) / np.sqrt(len(v)))
 
 
-def table(path: str) -> str:
-    """The markdown table of a results CSV (final evaluation, mean over seeds, 95% CI)."""
+SUMMARY_FIELDS = ["learner", "seeds", "env_steps", "labels", "final_return_mean",
+                  "final_return_ci95", "ratio_to_ppo"]
+
+
+def summary_rows(path: str) -> list[dict[str, Any]]:
+    """Per learner: seeds, steps, labels, the last evaluation's mean with its 95% t half-width
+    over seeds, and the ratio of its mean to PPO's."""
     finals = _finals(path)
-    lines = ["| learner | seeds | env steps | labels | final CartPole-v1 return (95% CI) | "
-             "seconds per run |", "|---|---|---|---|---|---|"]
-    means = {}
+    means = {k: float(np.mean([r["eval_return"] for r in v.values()])) for k, v in finals.items()}
+    rows = []
     for learner in [k for k in LEARNERS if k in finals]:
         per_seed = finals[learner]
-        returns = [r["eval_return"] for r in per_seed.values()]
-        mean, half = _ci(returns)
-        means[learner] = mean
-        first = next(iter(per_seed.values()))
-        lines.append(
-            f"| {LEARNERS[learner]} | {len(per_seed)} | {int(first['timestep'])} | "
-            f"{int(max(r['labels'] for r in per_seed.values()))} | {mean:.1f} ± {half:.1f} | "
-            f"{np.mean([r['seconds'] for r in per_seed.values()]):.0f} |")
-    if {"ppo", "prefppo"} <= means.keys():
-        pref = [r["eval_return"] for r in finals["prefppo"].values()]
-        lines += ["", f"PrefPPO / PPO: {means['prefppo'] / means['ppo']:.3f} "
-                  f"(per seed, PrefPPO's worst: {min(pref):.1f}; the goal is >= 0.9)"]
-    return "\n".join(lines)
+        mean, half = _ci([r["eval_return"] for r in per_seed.values()])
+        rows.append({"learner": LEARNERS[learner], "seeds": len(per_seed),
+                     "env_steps": int(max(r["timestep"] for r in per_seed.values())),
+                     "labels": int(max(r["labels"] for r in per_seed.values())),
+                     "final_return_mean": round(mean, 1), "final_return_ci95": round(half, 1),
+                     "ratio_to_ppo": round(mean / means["ppo"], 3) if "ppo" in means else ""})
+    return rows
+
+
+def write_summary(path: str, out: str) -> None:
+    """Write :func:`summary_rows` as the CSV the docs table is generated from
+    (``python tools/doc_tables.py``)."""
+    with open(out, "w", newline="") as f:
+        writer = csv.DictWriter(f, SUMMARY_FIELDS)
+        writer.writeheader()
+        writer.writerows(summary_rows(path))
 
 
 def power(path: str, alpha: float = 0.05, target: float = 0.8) -> str:
@@ -182,23 +190,6 @@ def power(path: str, alpha: float = 0.05, target: float = 0.8) -> str:
             f"power {target}, from these {len(pref)} seeds): PrefPPO {pref.mean():.1f} "
             f"(sd {pref.std(ddof=1):.1f}), PPO {ppo.mean():.1f} (sd {ppo.std(ddof=1):.1f}), "
             f"margin over 90% {effect:.1f}; {verdict}.")
-
-
-START, END = "<!-- table: generated", "<!-- end table -->"
-
-
-def docs_block(path: str) -> str:
-    """What ``docs`` writes between the markers: the table, then the power analysis."""
-    return f"{table(path)}\n\n{power(path)}\n"
-
-
-def write_docs(path: str, page: str) -> None:
-    """Replace the generated block of ``page`` by :func:`docs_block` of ``path``."""
-    text = Path(page).read_text()
-    head, rest = text.split(START, 1)
-    marker, _, _ = rest.partition("\n")
-    _, tail = rest.split(END, 1)
-    Path(page).write_text(f"{head}{START}{marker}\n{docs_block(path)}{END}{tail}")
 
 
 def figure(path: str, image: str) -> None:
@@ -243,23 +234,20 @@ def main() -> None:
     run.add_argument("--eval-every", type=int, default=5000)
     run.add_argument("--eval-episodes", type=int, default=5)
     run.add_argument("--out", default="bench/results/prefppo_cartpole.csv")
-    for name in ("table", "power"):
-        sub.add_parser(name).add_argument("csv")
+    sub.add_parser("power").add_argument("csv")
+    table = sub.add_parser("summary")
+    table.add_argument("csv")
+    table.add_argument("out")
     fig = sub.add_parser("figure")
     fig.add_argument("csv")
     fig.add_argument("image")
-    page = sub.add_parser("docs")
-    page.add_argument("csv")
-    page.add_argument("page")
     args = parser.parse_args()
     if args.cmd == "run":
         cmd_run(args)
-    elif args.cmd == "table":
-        print(table(args.csv))
+    elif args.cmd == "summary":
+        write_summary(args.csv, args.out)
     elif args.cmd == "power":
         print(power(args.csv))
-    elif args.cmd == "docs":
-        write_docs(args.csv, args.page)
     else:
         figure(args.csv, args.image)
 
