@@ -29,8 +29,7 @@ class FixedHorizonCartPole(gym.Wrapper):
     CartPole-v1's termination bounds (|x| <= 2.4, |theta| <= 12 degrees), as CartPole-v1
     rewards every step up to and including the one that leaves them; the state that left them
     is absorbing (the observation stays, every later step is rewarded 0), so the return is
-    CartPole-v1's and the observations stay where CartPole-v1 has them (letting the physics go
-    on lets a learned reward extrapolate to a cart that runs off, which PrefPPO then seeks).
+    CartPole-v1's and the observations stay where CartPole-v1 has them.
     So fixed-length segments tell a balancing policy from a falling one (on CartPole-v1 every
     segment returns its length). This is
     Christiano et al. (2017)'s and imitation's ``seals`` treatment of variable-length episodes.
