@@ -256,6 +256,7 @@ class PrefPPO(PPO):
     _record_pebble = PEBBLE._record_pebble
     _margin = PEBBLE._margin
     _decide_true_reward_sharing = PEBBLE._decide_true_reward_sharing
+    _reward_generators = PEBBLE._reward_generators
 
     # ----------------------------------------------------------------------- checks / setup
     @staticmethod
@@ -289,14 +290,16 @@ class PrefPPO(PPO):
         self._decide_true_reward_sharing()
 
     def _wrap_learned_reward(self) -> None:
-        if self.env is not None and not isinstance(self.env, LearnedRewardVecEnv):
+        if isinstance(self.env, LearnedRewardVecEnv):  # e.g. unpickled from a checkpoint
+            self.env.observe = self._observe  # mid-episode state kept, this model observes
+        elif self.env is not None:
             self.env = LearnedRewardVecEnv(self.env, self._observe)
 
     def set_env(self, env: GymEnv, force_reset: bool = True) -> None:
         """Attach ``env`` (SB3's ``set_env``), wrapped so that the learner sees learned rewards."""
         if isinstance(env, LearnedRewardVecEnv):
             env = env.venv
-        super().set_env(env, force_reset=force_reset)
+        super().set_env(env, force_reset=force_reset)  # type: ignore[arg-type]
         self._wrap_learned_reward()
 
     def _attach_hooks(self) -> None:
@@ -409,6 +412,11 @@ class PrefPPO(PPO):
         super().dump_logs(iteration)
 
     # --------------------------------------------------------------------------- persistence
+    def save(self, path: str | Path, exclude: Any = None, include: Any = None) -> None:
+        """Save as SB3 does, with the state of the reward training's generators (as PEBBLE)."""
+        self._reward_rng_states = [g.bit_generator.state for g in self._reward_generators()]
+        super().save(path, exclude=exclude, include=include)
+
     def _excluded_save_params(self) -> list[str]:
         return [*super()._excluded_save_params(), "teacher", "reward_model"]
 
@@ -455,4 +463,7 @@ class PrefPPO(PPO):
                              teacher=teacher, **kwargs)
         _check_teacher(teacher, model.feedback_schedule)
         model._decide_true_reward_sharing()
+        saved = getattr(model, "_reward_rng_states", None)
+        for generator, state in zip(model._reward_generators(), saved or [], strict=False):
+            generator.bit_generator.state = state
         return model

@@ -67,6 +67,12 @@ class LearnedRewardVecEnv(VecEnvWrapper):
         self._obs: np.ndarray | None = None
         self._actions: np.ndarray | None = None
 
+    def __getstate__(self) -> dict:
+        """Pickle without ``observe`` (a learner's method): the learner attaches it again."""
+        state = self.__dict__.copy()
+        state["observe"] = None
+        return state
+
     def reset(self) -> VecEnvObs:
         """Reset ``venv``; its observations are the next step's (s of (s, a))."""
         obs = self.venv.reset()
