@@ -13,6 +13,7 @@ Monitor wrappers beneath it still record the true episode returns (SB3's
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable
 
 import numpy as np
@@ -68,10 +69,19 @@ class LearnedRewardVecEnv(VecEnvWrapper):
         self._actions: np.ndarray | None = None
 
     def __getstate__(self) -> dict:
-        """Pickle without ``observe`` (a learner's method): the learner attaches it again."""
+        """Pickle without ``observe`` (a learner's method: the learner attaches it again) and
+        without VecEnvWrapper's ``class_attributes`` (its class's members, ABC internals
+        included, which do not pickle; rebuilt on unpickling).
+        """
         state = self.__dict__.copy()
         state["observe"] = None
+        state.pop("class_attributes", None)
         return state
+
+    def __setstate__(self, state: dict) -> None:
+        """Unpickle; ``class_attributes`` as VecEnvWrapper's ``__init__`` makes it."""
+        self.__dict__.update(state)
+        self.class_attributes = dict(inspect.getmembers(self.__class__))
 
     def reset(self) -> VecEnvObs:
         """Reset ``venv``; its observations are the next step's (s of (s, a))."""
