@@ -69,9 +69,11 @@ class LearnedRewardVecEnv(VecEnvWrapper):
         self._actions: np.ndarray | None = None
 
     def __getstate__(self) -> dict:
-        """Pickle without ``observe`` (a learner's method: the learner attaches it again) and
-        without VecEnvWrapper's ``class_attributes`` (its class's members, ABC internals
-        included, which do not pickle; rebuilt on unpickling).
+        """Pickle without ``observe`` and ``class_attributes``.
+
+        ``observe`` is a learner's method (the learner attaches it again); VecEnvWrapper's
+        ``class_attributes`` hold its class's members, ABC internals included, which do not
+        pickle (rebuilt on unpickling).
         """
         state = self.__dict__.copy()
         state["observe"] = None
