@@ -6,13 +6,21 @@ ones apart, to be shown only to a simulated teacher. Training runs in three phas
 
 1. ``learning_starts`` random seed steps (SAC's warm-up; default 1000);
 2. ``unsup_steps`` of unsupervised pre-training (default 9000): SAC maximizes the k-NN state
-   entropy (:class:`~agents.common.entropy.StateEntropy`) of sampled next observations;
+   entropy (:class:`~agents.common.entropy.StateEntropy`) of sampled observations (B-Pref's;
+   ``intrinsic_input="next_observation"`` selects our earlier rule);
 3. preference learning: every ``num_interact`` steps (and once at the end of pre-training)
-   ``reward_batch`` segment pairs are chosen from a candidate pool and asked of the teacher
+   ``reward_batch`` segment pairs are chosen from a candidate pool cut from the
+   ``query_episodes`` (100) most recent finished episodes, as B-Pref's reward model keeps
+   them (None: the whole buffer), and asked of the teacher
    (any :class:`~oracles.ComparisonTeacher`; PEBBLE never touches a label store: pass the
    teacher behind a :class:`~oracles.RecordingTeacher` so that every answer is in the store
    before the learner sees it), the reward ensemble is trained on all labels, and the whole
-   buffer is relabelled. At the end of pre-training the critic is reset, as in the paper.
+   buffer is relabelled. At the end of pre-training the critic is reset, as in the paper, and
+   ``reset_update`` (100) SAC gradient steps follow at once, as in B-Pref.
+
+B-Pref's SAC settings (initial temperature, its learning rate, the target update every 2 steps,
+the log-std bounds, batch sizes and learning rates per suite) are in
+:mod:`agents.common.bpref_sac`; the differences left are listed in ``docs/learners.md``.
 
 Feedback stops after ``max_feedback`` queries. Logger keys: ``pebble/feedback`` (queries asked),
 ``pebble/labeled_feedback`` (answers that were not skipped), ``pebble/rounds``,
@@ -67,7 +75,8 @@ from oracles.context import MARGIN_KEY, TRUE_REWARDS_KEY, uses_true_reward
 from oracles.protocols import METHODS, ComparisonTeacher, ask
 from oracles.queries import Comparison, ComparisonAnswer
 
-__all__ = ["PEBBLE", "FEEDBACK_KINDS", "REWARD_UPDATES", "RewardUpdate"]
+__all__ = ["PEBBLE", "FEEDBACK_KINDS", "INTRINSIC_INPUTS", "IntrinsicInput", "REWARD_UPDATES",
+           "RewardUpdate"]
 
 _KIND_METHOD = {"comparison": "comparison", "rating": "rating", "choice": "choice",
                 "ranking": "ranking"}
@@ -78,6 +87,12 @@ RewardUpdate = Literal["full", "bounded"]
 
 REWARD_UPDATES: tuple[str, ...] = get_args(RewardUpdate)
 """Accepted ``reward_update`` values."""
+
+IntrinsicInput = Literal["observation", "next_observation"]
+"""The type of PEBBLE's ``intrinsic_input`` argument."""
+
+INTRINSIC_INPUTS: tuple[str, ...] = get_args(IntrinsicInput)
+"""Accepted ``intrinsic_input`` values: B-Pref's (the observation) first."""
 
 SelfPEBBLE = TypeVar("SelfPEBBLE", bound="PEBBLE")
 
@@ -138,8 +153,15 @@ class PEBBLE(FastSAC):
             first round
             is always uniform.
         large_batch: candidate pool = reward_batch x large_batch pairs (default 10).
+        query_episodes: candidates are cut from the this many most recent finished episodes
+            (default 100, B-Pref's reward-model ``max_size``, a FIFO of episodes apart from the
+            replay buffer); None cuts them from the whole replay buffer (our earlier rule, a
+            departure).
         unsup_steps: steps of state-entropy pre-training after ``learning_starts`` (default 9000).
         knn_k: neighbour rank of the state entropy (default 5).
+        intrinsic_input: what the state entropy of pre-training is computed on:
+            "observation" (default, B-Pref's ``compute_state_entropy(obs, ...)``) or
+            "next_observation" (our earlier rule, a departure: the state the action reached).
         reward_members: ensemble size (default 3).
         reward_hidden: hidden layer widths of each member (default (256, 256, 256)).
         reward_lr: Adam learning rate of the ensemble (default 3e-4).
@@ -160,6 +182,8 @@ class PEBBLE(FastSAC):
         share_true_reward: put true rewards into the queries; None decides from the teacher
             (:func:`oracles.context.uses_true_reward`).
         reset_critic: re-initialize the critic at the end of pre-training (default True).
+        reset_update: SAC gradient steps (critic, actor and temperature) right after that
+            reset, on the relabelled buffer (default 100, B-Pref's ``reset_update``; 0 skips).
         learning_starts: random seed steps (default 1000).
         sac_core: "fast" (default: :class:`~agents.common.fast_sac.FastSAC`'s gradient step, the
             same updates as SB3's within float rounding, 1.2-1.5x its steps/s here) or
@@ -198,8 +222,10 @@ class PEBBLE(FastSAC):
         segment_len: int = 50,
         query_selection: str = "disagreement",
         large_batch: int = 10,
+        query_episodes: int | None = 100,
         unsup_steps: int = 9000,
         knn_k: int = 5,
+        intrinsic_input: IntrinsicInput = "observation",
         reward_members: int = 3,
         reward_hidden: Sequence[int] = (256, 256, 256),
         reward_lr: float = 3e-4,
@@ -211,6 +237,7 @@ class PEBBLE(FastSAC):
         reward_precision: Precision = "auto",
         share_true_reward: bool | None = None,
         reset_critic: bool = True,
+        reset_update: int = 100,
         learning_starts: int = 1000,
         sac_core: SACCore = "fast",
         sac_precision: SACPrecision = "float32",
@@ -263,8 +290,14 @@ class PEBBLE(FastSAC):
             raise ValueError(
                 f"reward_precision must be one of {PRECISIONS}, got {reward_precision!r}"
             )
-        if unsup_steps < 0:
-            raise ValueError(f"unsup_steps must be >= 0, got {unsup_steps}")
+        if unsup_steps < 0 or reset_update < 0:
+            raise ValueError(f"unsup_steps and reset_update must be >= 0, got {unsup_steps} and "
+                             f"{reset_update}")
+        if query_episodes is not None and int(query_episodes) < 1:
+            raise ValueError(f"query_episodes must be >= 1 or None, got {query_episodes}")
+        if intrinsic_input not in INTRINSIC_INPUTS:
+            raise ValueError(
+                f"intrinsic_input must be one of {INTRINSIC_INPUTS}, got {intrinsic_input!r}")
         if reward_update not in REWARD_UPDATES:
             raise ValueError(
                 f"reward_update must be one of {REWARD_UPDATES}, got {reward_update!r}"
@@ -291,8 +324,10 @@ class PEBBLE(FastSAC):
         self.segment_len = int(segment_len)
         self.query_selection = query_selection
         self.large_batch = int(large_batch)
+        self.query_episodes = None if query_episodes is None else int(query_episodes)
         self.unsup_steps = int(unsup_steps)
         self.knn_k = int(knn_k)
+        self.intrinsic_input = intrinsic_input
         self.reward_members = int(reward_members)
         self.reward_hidden = tuple(int(h) for h in reward_hidden)
         self.reward_lr = float(reward_lr)
@@ -307,6 +342,7 @@ class PEBBLE(FastSAC):
         self.shares_true_reward = bool(share_true_reward)
         """Whether queries carry the true rewards, for the current teacher."""
         self.reset_critic = bool(reset_critic)
+        self.reset_update = int(reset_update)
         self.feedback_kind = feedback_kind if isinstance(feedback_kind, str) else list(
             feedback_kind)
         """The argument: one kind or a schedule of kinds."""
@@ -418,8 +454,9 @@ class PEBBLE(FastSAC):
         buf = self.replay_buffer
         assert isinstance(buf, TrueRewardReplayBuffer)
         points = th.as_tensor(buf.flat_observations(), device=self.device).float()
-        next_obs = batch.next_observations.reshape(batch.next_observations.shape[0], -1)
-        reward = self.state_entropy(next_obs.float(), points)
+        states = (batch.observations if self.intrinsic_input == "observation"
+                  else batch.next_observations)
+        reward = self.state_entropy(states.reshape(states.shape[0], -1).float(), points)
         self._last_intrinsic = float(reward.mean())
         return reward
 
@@ -538,7 +575,7 @@ class PEBBLE(FastSAC):
         size = segments_per_query(kind, self.feedback_k)
         pool = self._pool_size(n, first)
         cands = sample_segment_sets(self.replay_buffer, pool, size,  # type: ignore[arg-type]
-                                    self.segment_len, self.query_rng)
+                                    self.segment_len, self.query_rng, self.query_episodes)
         if cands is None:
             return False
         kind_data = self.kind_data
@@ -641,7 +678,7 @@ class PEBBLE(FastSAC):
         """``n`` candidate segment pairs from the buffer (None while it has no segment)."""
         buf = self.replay_buffer
         assert isinstance(buf, TrueRewardReplayBuffer)
-        return sample_segment_pairs(buf, n, self.segment_len, self.query_rng)
+        return sample_segment_pairs(buf, n, self.segment_len, self.query_rng, self.query_episodes)
 
     def _choose_queries(self, pairs: SegmentPairs, n: int, first: bool) -> np.ndarray:
         """Indices of the ``n`` candidates to ask about (uniform in the first round)."""
@@ -732,7 +769,8 @@ class PEBBLE(FastSAC):
         )
 
     def _reset_critic(self) -> None:
-        """Re-initialize the critic and its target, and restart the critic's optimizer."""
+        """Re-initialize the critic and its target, restart the critic's optimizer, then take
+        ``reset_update`` SAC gradient steps (B-Pref's ``reset_critic`` + ``update_after_reset``)."""
         for module in self.critic.modules():
             if isinstance(module, th.nn.Linear):
                 module.reset_parameters()
@@ -746,6 +784,8 @@ class PEBBLE(FastSAC):
             lr=self.lr_schedule(self._current_progress_remaining),
             **self.policy.optimizer_kwargs,
         )
+        if self.reset_update and self.replay_buffer is not None and self.replay_buffer.size():
+            self.train(gradient_steps=self.reset_update, batch_size=self.batch_size)
 
     # -------------------------------------------------------------------------------- logging
     def _record_pebble(self) -> None:

@@ -26,6 +26,7 @@ __all__ = [
     "TrueRewardReplayBuffer",
     "SegmentPairs",
     "sample_segment_pairs",
+    "recent_episode_mask",
     "PreferenceDataset",
 ]
 
@@ -170,8 +171,30 @@ class SegmentPairs:
         return np.concatenate([a.reshape(len(a), -1), b.reshape(len(b), -1)], axis=1)
 
 
-def _valid_starts(buffer: TrueRewardReplayBuffer, segment_len: int) -> np.ndarray:
-    """(slot positions in chronological order, env) of starts of segments inside one episode."""
+def recent_episode_mask(buffer: TrueRewardReplayBuffer, episodes: int) -> np.ndarray:
+    """Which filled transitions belong to the ``episodes`` most recent finished episodes.
+
+    B-Pref's reward model keeps the trajectories it queries in a FIFO of its last ``max_size``
+    (100) finished episodes, apart from the replay buffer; this mask selects the same steps in
+    the buffer. While no episode has finished, the running ones count (so a first round with
+    episodes longer than the warm-up still finds segments).
+
+    Returns:
+        Boolean mask of shape (size, n_envs), rows in chronological order.
+    """
+    if episodes < 1:
+        raise ValueError(f"episodes must be >= 1, got {episodes}")
+    ids = buffer.episode_ids[buffer.chronological()]  # (size, n_envs)
+    finished = ids < buffer._next_episode  # the running episode of column e has that id
+    pool = ids[finished] if finished.any() else ids.reshape(-1)
+    kept = np.unique(pool)[-episodes:]
+    return np.isin(ids, kept)
+
+
+def _valid_starts(buffer: TrueRewardReplayBuffer, segment_len: int,
+                  recent_episodes: int | None = None) -> np.ndarray:
+    """(slot positions in chronological order, env) of starts of segments inside one episode
+    (of the ``recent_episodes`` most recent finished ones, if given)."""
     order = buffer.chronological()
     if len(order) < segment_len:
         return np.zeros((0, 2), dtype=np.int64)
@@ -179,6 +202,8 @@ def _valid_starts(buffer: TrueRewardReplayBuffer, segment_len: int) -> np.ndarra
     # ids increase along chronological order in each env column, so a window whose first
     # and last ids agree lies inside one episode.
     same = ids[: len(order) - segment_len + 1] == ids[segment_len - 1 :]
+    if recent_episodes is not None:
+        same &= recent_episode_mask(buffer, recent_episodes)[: len(order) - segment_len + 1]
     return np.argwhere(same).astype(np.int64)
 
 
@@ -187,17 +212,21 @@ def sample_segment_pairs(
     n_pairs: int,
     segment_len: int,
     rng: np.random.Generator,
+    recent_episodes: int | None = None,
 ) -> SegmentPairs | None:
     """Cut ``n_pairs`` random pairs of segments, each within one episode, from a buffer.
 
     Starts are uniform over all positions whose next ``segment_len`` steps belong to one
-    episode; the two segments of a pair are drawn independently.
+    episode; the two segments of a pair are drawn independently. (B-Pref draws an episode
+    uniformly, then a start within it: the same for episodes of one length.)
 
     Args:
         buffer: the learner's buffer.
         n_pairs: how many pairs N.
         segment_len: steps T per segment.
         rng: random generator.
+        recent_episodes: draw only from the this many most recent finished episodes
+            (:func:`recent_episode_mask`; B-Pref's pool); None draws from the whole buffer.
 
     Returns:
         The pairs, or None when the buffer holds no segment of that length yet.
@@ -206,7 +235,7 @@ def sample_segment_pairs(
         raise ValueError(
             f"segment_len and n_pairs must be >= 1, got {segment_len} and {n_pairs}"
         )
-    starts = _valid_starts(buffer, segment_len)
+    starts = _valid_starts(buffer, segment_len, recent_episodes)
     if len(starts) == 0:
         return None
     order = buffer.chronological()

@@ -13,7 +13,9 @@ SB3's ``SAC.train`` computes (same losses, same order of updates, same random dr
 - the actor loss back-propagated into the actor only (SB3 also computes the critics' weight
   gradients there, which are thrown away before they are used);
 - the Polyak update as two foreach operations (the same arithmetic as SB3's
-  :func:`~stable_baselines3.common.utils.polyak_update`);
+  :func:`~stable_baselines3.common.utils.polyak_update`), every ``target_update_interval``
+  updates counted over the run (SB3 counts within one ``train`` call, so with one gradient step
+  per call its interval has no effect; B-Pref updates every 2 steps);
 - exploration actions drawn the same lean way (SB3's ``predict`` round trip is skipped);
 - optionally (``precision="bfloat16"``) the hidden layers' matrix products in bfloat16 (AMX
   on recent Intel CPUs); the output layers, weights, optimizer state and losses stay float32.
@@ -45,6 +47,7 @@ from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.preprocessing import is_image_space
 from stable_baselines3.common.torch_layers import FlattenExtractor
 from stable_baselines3.common.type_aliases import GymEnv
+from stable_baselines3.sac.policies import Actor
 from torch import nn
 
 from agents.common.cpu_kernels import bfloat16_matmul_error, fused_linear_relu_error
@@ -138,6 +141,8 @@ def fast_step_plan(model: SAC) -> FastStepPlan | None:
     if is_image_space(model.observation_space, check_channels=False):
         return None
     actor, critic, target = policy.actor, policy.critic, policy.critic_target
+    if type(actor).get_action_dist_params is not Actor.get_action_dist_params:
+        return None  # e.g. B-Pref's tanh-bounded log-std (agents.common.bpref_sac)
     for net in (actor, critic, target):
         if type(net.features_extractor) is not FlattenExtractor:
             return None
@@ -249,6 +254,12 @@ class FastSAC(SAC):
             "bfloat16" (hidden-layer products in bfloat16 with float32 weights, optimizer,
             outputs and losses; fast on CPUs with AMX; a departure, measured in
             ``bench/sac_equivalence.py``). Ignored by ``core="sb3"``.
+        ent_coef_lr: the temperature's own Adam learning rate (B-Pref's ``alpha_lr``); None
+            (default) keeps SB3's rule, the policy's learning rate.
+        log_std_bounds: (low, high): the actor's log-std squashed into them with tanh, as
+            B-Pref's actor does (:class:`~agents.common.bpref_sac.BPrefSACPolicy`; SB3's own
+            step then, the fast one covers the clamp only); None (default): SB3's clamp to
+            [-20, 2].
         **kwargs: passed to :class:`stable_baselines3.SAC`. With ``core="fast"`` and SB3's
             default Adam, ``policy_kwargs["optimizer_kwargs"]`` gets ``fused=True`` unless it
             names ``fused`` or ``foreach`` itself.
@@ -264,9 +275,23 @@ class FastSAC(SAC):
         *,
         core: SACCore = "fast",
         precision: SACPrecision = "float32",
+        ent_coef_lr: float | None = None,
+        log_std_bounds: tuple[float, float] | None = None,
         _init_setup_model: bool = True,
         **kwargs: Any,
     ):
+        if log_std_bounds is not None:  # B-Pref's actor: "MlpPolicy" becomes BPrefSACPolicy
+            from agents.common.bpref_sac import BPrefSACPolicy
+
+            if policy not in ("MlpPolicy", BPrefSACPolicy):
+                raise ValueError(f"log_std_bounds needs policy 'MlpPolicy', got {policy!r}")
+            policy = BPrefSACPolicy
+            kwargs["policy_kwargs"] = {**(kwargs.get("policy_kwargs") or {}),
+                                       "log_std_bounds": tuple(log_std_bounds)}
+        if ent_coef_lr is not None and not ent_coef_lr > 0:
+            raise ValueError(f"ent_coef_lr must be > 0 or None, got {ent_coef_lr}")
+        self.ent_coef_lr = None if ent_coef_lr is None else float(ent_coef_lr)
+        """Adam learning rate of the temperature (None: the policy's, SB3's rule)."""
         if core not in SAC_CORES:
             raise ValueError(f"core must be one of {SAC_CORES}, got {core!r}")
         if precision not in SAC_PRECISIONS:
@@ -408,6 +433,12 @@ class FastSAC(SAC):
             grads, _ = _backward(body_ws, sample["inputs"], d_latent)
             _set_grads(plan.actor_body.linears, grads)
 
+    def _update_learning_rate(self, optimizers: Any) -> None:
+        super()._update_learning_rate(optimizers)
+        if self.ent_coef_lr is not None and self.ent_coef_optimizer is not None:
+            for group in self.ent_coef_optimizer.param_groups:
+                group["lr"] = self.ent_coef_lr
+
     def train(self, gradient_steps: int, batch_size: int = 64) -> None:
         """``gradient_steps`` SAC updates on minibatches of ``batch_size`` (SB3's meaning)."""
         plan = self._plan
@@ -429,7 +460,9 @@ class FastSAC(SAC):
         with th.no_grad():
             for gradient_step in range(gradient_steps):
                 stats.append(self._fast_step(plan, batch_size, low, learn_ent))
-                if gradient_step % self.target_update_interval == 0:
+                # counted over all updates, not within one call as SB3 counts, so that an
+                # interval > 1 acts with one gradient step per env step (B-Pref's every 2)
+                if (self._n_updates + gradient_step) % self.target_update_interval == 0:
                     th._foreach_mul_(target_params, 1 - self.tau)
                     th._foreach_add_(target_params, critic_params, alpha=self.tau)
 

@@ -109,7 +109,8 @@ class SegmentSets:
 
 
 def sample_segment_sets(buffer: TrueRewardReplayBuffer, n: int, size: int, segment_len: int,
-                        rng: np.random.Generator) -> SegmentSets | None:
+                        rng: np.random.Generator,
+                        recent_episodes: int | None = None) -> SegmentSets | None:
     """``n`` candidates of ``size`` independent segments each, every segment within an episode.
 
     The segments are those of :func:`agents.common.buffers.sample_segment_pairs` (starts
@@ -121,6 +122,7 @@ def sample_segment_sets(buffer: TrueRewardReplayBuffer, n: int, size: int, segme
         size: segments per candidate S >= 1.
         segment_len: steps T per segment.
         rng: random generator.
+        recent_episodes: as for :func:`~agents.common.buffers.sample_segment_pairs`.
 
     Returns:
         The candidates, or None while the buffer holds no segment of that length.
@@ -128,7 +130,7 @@ def sample_segment_sets(buffer: TrueRewardReplayBuffer, n: int, size: int, segme
     if n < 1 or size < 1:
         raise ValueError(f"n and size must be >= 1, got {n} and {size}")
     total = n * size
-    pairs = sample_segment_pairs(buffer, -(-total // 2), segment_len, rng)
+    pairs = sample_segment_pairs(buffer, -(-total // 2), segment_len, rng, recent_episodes)
     if pairs is None:
         return None
     seg = np.concatenate([pairs.seg0, pairs.seg1])[:total]

@@ -79,8 +79,13 @@ class PebbleSettings(StrictModel):
     segment_len: int = Field(50, ge=1)
     query_selection: Selector = "disagreement"
     large_batch: int = Field(10, ge=1)
+    query_episodes: int | None = Field(100, ge=1)
+    """Candidates come from the this many most recent finished episodes (B-Pref's 100); None:
+    the whole replay buffer (a departure)."""
     unsup_steps: int = Field(9000, ge=0)
     knn_k: int = Field(5, ge=1)
+    intrinsic_input: Literal["observation", "next_observation"] = "observation"
+    """State entropy on the observation (B-Pref's) or on the next one (a departure)."""
     reward_members: int = Field(3, ge=1)
     reward_hidden: list[int] = [256, 256, 256]
     reward_lr: float = Field(3e-4, gt=0)
@@ -93,6 +98,8 @@ class PebbleSettings(StrictModel):
     ``reward_minibatches`` minibatches per round (``agents.pebble.REWARD_UPDATES``)."""
     reward_minibatches: int = Field(100, ge=1)
     reset_critic: bool = True
+    reset_update: int = Field(100, ge=0)
+    """SAC gradient steps right after the critic reset (B-Pref's ``reset_update``)."""
 
     @model_validator(mode="after")
     def _check_budget(self) -> PebbleSettings:
@@ -115,6 +122,17 @@ class SacSettings(StrictModel):
     train_freq: int = Field(1, ge=1)
     gradient_steps: int = Field(1, ge=1)
     net_arch: list[int] = [256, 256]
+    ent_coef: str | float = "auto"
+    """SB3's ``ent_coef``: "auto" (learned from 1.0), "auto_0.1" (learned from 0.1, B-Pref's
+    ``init_temperature``) or a fixed value."""
+    ent_coef_lr: float | None = Field(None, gt=0)
+    """The temperature's Adam learning rate (B-Pref's ``alpha_lr`` 1e-4); None: SB3's rule,
+    ``learning_rate``."""
+    target_update_interval: int = Field(1, ge=1)
+    """Gradient steps between target-critic updates (B-Pref's 2), counted over the run."""
+    log_std_bounds: list[float] | None = Field(None, min_length=2, max_length=2)
+    """The actor's log-std squashed into (low, high) by tanh (B-Pref's (-5, 2),
+    ``agents.common.bpref_sac``); None: SB3's clamp to [-20, 2]."""
     sac_core: Literal["fast", "sb3"] = "fast"
     """SAC's gradient step: ``fast`` (``agents.common.fast_sac.FastSAC``, SB3's updates within
     float rounding) or ``sb3`` (SB3's own ``SAC.train``)."""

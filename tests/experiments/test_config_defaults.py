@@ -6,6 +6,8 @@ import pytest
 from stable_baselines3 import SAC
 
 from agents import MOSAIC, PEBBLE
+from agents.pebble import INTRINSIC_INPUTS
+from agents.common.fast_sac import FastSAC
 from agents.common.query_selection import QUERY_SELECTORS
 from agents.common.reward_models import PRECISIONS
 from oracles.simulated.scripted import PRESETS
@@ -31,7 +33,8 @@ def test_learner_settings_have_the_learners_defaults(model, learner):
 
 
 def test_sac_settings_have_pebbles_and_sb3s_defaults():
-    defaults = {**_defaults(SAC), **_defaults(PEBBLE)}  # PEBBLE sets learning_starts
+    # PEBBLE sets learning_starts; FastSAC adds ent_coef_lr and log_std_bounds
+    defaults = {**_defaults(SAC), **_defaults(FastSAC), **_defaults(PEBBLE)}
     for name, field in SacSettings.model_fields.items():
         if name == "net_arch":  # SB3's SAC policy default: two hidden layers of 256
             assert field.default == [256, 256]
@@ -45,4 +48,5 @@ def test_literals_follow_the_registries():
 
     assert choices(PebbleSettings, "query_selection") == set(QUERY_SELECTORS)
     assert choices(PebbleSettings, "reward_precision") == set(PRECISIONS)
+    assert choices(PebbleSettings, "intrinsic_input") == set(INTRINSIC_INPUTS)
     assert choices(ScriptedTeacherConfig, "preset") == set(PRESETS)
