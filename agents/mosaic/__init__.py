@@ -43,7 +43,11 @@ save/load), replacing only the feedback round. Every choice the paper leaves ope
   estimators; the pair sums its segments), top ``reward_batch`` of ``reward_batch x
   large_batch`` candidates; the first round is uniform, as in PEBBLE. ``"variance"`` is the
   same with uniform weights (MOSAIC without the weighting, the ablation's baseline),
-  ``"weighted_preference_variance"`` the older Σ_i w_i Var_m P_i^m(σ¹ ≻ σ⁰), ``"uniform"``.
+  ``"weighted_preference_variance"`` the older Σ_i w_i Var_m P_i^m(σ¹ ≻ σ⁰),
+  ``"literal_weighted_variance"`` the formula as printed, Σ_i Ω_wi (R_i − μ̄)² over the n
+  objective estimators R_i (member means) with μ̄ their mean (not the default: it is large
+  wherever the objectives disagree with each other, however certain each model is, so it
+  asks about trade-offs rather than about what the models do not know), ``"uniform"``.
 - **Reward.** The buffer holds r_Ω(s, a) = Σ_i w_i mean_m r_i^m(s, a), relabelled after every
   round.
 - **Explanation (Step D).** :meth:`MOSAIC.explain` says the learned Ω_w in words

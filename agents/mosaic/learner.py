@@ -30,9 +30,13 @@ from oracles.queries import Comparison, ComparisonAnswer
 __all__ = ["MOSAIC", "QUERY_SAMPLING"]
 
 QUERY_SAMPLING: tuple[str, ...] = ("weighted_variance", "variance",
-                                   "weighted_preference_variance", "uniform")
-"""MOSAIC's query sampling after the first (uniform) round: the paper's weighted variance
-(default), the same with uniform weights, the older preference-probability form, or uniform."""
+                                   "weighted_preference_variance", "literal_weighted_variance",
+                                   "uniform")
+"""MOSAIC's query sampling after the first (uniform) round: the paper's weighted ensemble
+variance taken over each objective's members (default; our reading, as it measures
+uncertainty), the same with uniform weights, the older preference-probability form, the
+paper's formula read literally (the weighted spread of the n objective estimates around their
+mean, :meth:`~agents.mosaic.reward.MultiObjectiveReward.literal_segment_variance`), or uniform."""
 
 
 class MOSAIC(PEBBLE):
@@ -229,6 +233,8 @@ class MOSAIC(PEBBLE):
         elif self.query_sampling == "variance":
             k = model.n_objectives
             score = model.weighted_variance(pairs.seg0, pairs.seg1, [1.0 / k] * k)
+        elif self.query_sampling == "literal_weighted_variance":
+            score = model.weighted_variance(pairs.seg0, pairs.seg1, literal=True)
         else:
             score = model.weighted_preference_variance(pairs.seg0, pairs.seg1)
         return np.argsort(-score, kind="stable")[:n]

@@ -112,14 +112,36 @@ class MultiObjectiveReward:
                 score += wi * returns.var(axis=0)
         return score
 
+    def literal_segment_variance(self, segs: np.ndarray,
+                                 weights: Sequence[float] | None = None) -> np.ndarray:
+        """The paper's formula read literally (Sec. IV-A), shape (B,).
+
+        Var(σ) = Σ_i Ω_wi (Σ_t r̂_ψi(s_t, a_t) − μ̄)², μ̄ = (1/n) Σ_i Σ_t r̂_ψi(s_t, a_t), the sum
+        over the n objective estimators ψ_i (each objective's member mean here) and μ̄ their
+        mean. It measures how far the objectives' predicted returns are apart, which is large
+        for a segment good on one objective and bad on another even when every model is
+        certain, so it is not the default (:meth:`segment_variance` is: the spread of each
+        objective's members, an uncertainty); ``query_sampling="literal_weighted_variance"``.
+
+        Args:
+            segs: segments, shape (B, T, D).
+            weights: Ω_w, shape (k,); None uses :attr:`weights`.
+        """
+        w = self.weights if weights is None else np.asarray(weights, dtype=float)
+        returns = np.stack([e.segment_returns(segs).mean(axis=0) for e in self.ensembles])
+        return w @ np.square(returns - returns.mean(axis=0))  # (k, B) -> (B,)
+
     def weighted_variance(self, seg0: np.ndarray, seg1: np.ndarray,
-                          weights: Sequence[float] | None = None) -> np.ndarray:
+                          weights: Sequence[float] | None = None,
+                          literal: bool = False) -> np.ndarray:
         """Query score of pairs (B, T, D): the paper's segment variance, summed over the pair.
 
         ``segment_variance(seg0) + segment_variance(seg1)``, shape (B,): the paper scores one
         segment; a query shows two, and a pair is worth asking when either side is uncertain.
+        ``literal=True`` sums :meth:`literal_segment_variance` instead.
         """
-        return self.segment_variance(seg0, weights) + self.segment_variance(seg1, weights)
+        score = self.literal_segment_variance if literal else self.segment_variance
+        return score(seg0, weights) + score(seg1, weights)
 
     def weighted_preference_variance(self, seg0: np.ndarray, seg1: np.ndarray) -> np.ndarray:
         """Σ_i w_i Var_m P_i^m(seg1 ≻ seg0) for pairs (B, T, D); shape (B,).

@@ -14,7 +14,12 @@ the hidden weights w (shape (k,)):
 - **per-objective labels**: which segment the teacher prefers on objective i alone, i.e. the
   one with the larger return of the "goodness" g_i = sign(w_i) r_i (1.0 / 0.0; 0.5 within
   ``per_objective_margin``; None, no opinion, where w_i = 0). So for an objective the teacher
-  wants less of (w_i < 0, e.g. speed for a cautious person) the slower segment is preferred;
+  wants less of (w_i < 0, e.g. speed for a cautious person) the slower segment is preferred.
+  ``mention="all"`` (default) labels every objective with w_i != 0; ``mention="reasons"``
+  labels only those the answer's reasons name (the ``max_reasons`` largest contributions to
+  the preferred side, as the text says them) and leaves the others None, as a person who
+  explains a choice by one or two things says nothing about the rest (the learner then lets
+  them inherit μ, MOSAIC's Sec. IV-B, or drops them);
 - **highlights**: for ``ceil(highlight_fraction * k)`` objectives (a quarter, as in the paper's
   simulated setup; drawn at random among those with w_i != 0), the length-L window of the
   preferred segment where g_i sums highest (``best=True``) and the window of the other segment
@@ -35,7 +40,10 @@ import numpy as np
 from oracles.context import VECTOR_REWARDS_KEY
 from oracles.queries import Comparison, ComparisonAnswer, Highlight
 
-__all__ = ["MultiObjectiveTeacher", "PHRASES", "window_sums"]
+__all__ = ["MENTIONS", "MultiObjectiveTeacher", "PHRASES", "window_sums"]
+
+MENTIONS: tuple[str, ...] = ("all", "reasons")
+"""Which objectives an answer labels: every weighted one, or those its reasons name."""
 
 PHRASES: dict[str, dict[str, tuple[str, ...]]] = {
     "goal": {
@@ -135,6 +143,8 @@ class MultiObjectiveTeacher:
         highlight_fraction: share of the objectives that get highlights (0 disables).
         text: whether to write text feedback.
         max_reasons: most reasons named in the text (>= 1).
+        mention: "all" (default: a per-objective label for every objective with w_i != 0) or
+            "reasons" (only for the objectives the reasons name; see the module docstring).
         seed: seed of the teacher's own generator (stochastic labels, templates, highlights).
 
     Raises:
@@ -156,6 +166,7 @@ class MultiObjectiveTeacher:
         highlight_fraction: float = 0.25,
         text: bool = True,
         max_reasons: int = 2,
+        mention: str = "all",
         seed: int | None = None,
     ) -> None:
         w = np.asarray(weights, dtype=float)
@@ -173,6 +184,8 @@ class MultiObjectiveTeacher:
             raise ValueError(f"highlight_fraction must be in [0, 1], got {highlight_fraction}")
         if max_reasons < 1:
             raise ValueError(f"max_reasons must be >= 1, got {max_reasons}")
+        if mention not in MENTIONS:
+            raise ValueError(f"mention must be one of {MENTIONS}, got {mention!r}")
         self.weights = w
         self.features = features
         self.beta = beta
@@ -182,6 +195,7 @@ class MultiObjectiveTeacher:
         self.highlight_fraction = float(highlight_fraction)
         self.text = bool(text)
         self.max_reasons = int(max_reasons)
+        self.mention = mention
         self.rng = np.random.default_rng(seed)
 
     # ------------------------------------------------------------------ helpers
@@ -236,6 +250,9 @@ class MultiObjectiveTeacher:
             None if s == 0 else self._label(float(s * d), self.per_objective_margin)
             for s, d in zip(sign, R[1] - R[0], strict=True)
         )
+        if self.mention == "reasons":
+            named = set(self._reason_objectives(mu, R))
+            per = tuple(p if i in named else None for i, p in enumerate(per))
         highlights = self._highlights(r, R, query.features is not None)
         text = self._text(mu, R) if self.text else None
         return ComparisonAnswer(mu=mu, text=text, per_objective=per, highlights=highlights)
@@ -259,6 +276,15 @@ class MultiObjectiveTeacher:
             out.append(Highlight(obj, 1 - better, s_lo, s_lo + L, best=False))
         return tuple(out)
 
+    def _reason_objectives(self, mu: float, R: np.ndarray) -> list[int]:
+        """Objectives the reasons name: the ``max_reasons`` largest positive contributions to
+        the preferred side's utility (none for a tie)."""
+        if mu == 0.5:
+            return []
+        contrib = self.weights * (R[1] - R[0]) * (1 if int(mu) == 1 else -1)
+        order = [int(i) for i in np.argsort(-contrib, kind="stable") if contrib[i] > 0]
+        return [i for i in order if self.features[i] in PHRASES][: self.max_reasons]
+
     def _text(self, mu: float, R: np.ndarray) -> str:
         rng = self.rng
         names = _NAMES[int(rng.integers(len(_NAMES)))]
@@ -266,14 +292,9 @@ class MultiObjectiveTeacher:
             return str(rng.choice(_EQUAL))
         win = int(mu)
         head = str(rng.choice(_PREFER)).format(x=names[win], X=_cap(names[win]))
-        contrib = self.weights * (R[1] - R[0]) * (1 if win == 1 else -1)
-        order = [int(i) for i in np.argsort(-contrib, kind="stable") if contrib[i] > 0]
         reasons = []
-        for i in order[: self.max_reasons]:
-            f = self.features[i]
-            phrases = PHRASES.get(f)
-            if phrases is None:
-                continue
+        for i in self._reason_objectives(mu, R):
+            phrases = PHRASES[self.features[i]]
             about = int(rng.integers(2))  # talk about the winner or the loser
             more = int(R[1, i] > R[0, i])
             value = "high" if about == more else "low"

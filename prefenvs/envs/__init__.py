@@ -49,3 +49,10 @@ _register(
     max_episode_steps=200,
     **_VECTOR_REWARD,
 )
+_register(
+    "prefenvs/SocialNavPaper-v0",
+    entry_point="prefenvs.envs.social_nav:SocialNavEnv",
+    max_episode_steps=200,
+    kwargs={"objective_set": "paper"},
+    **_VECTOR_REWARD,
+)

@@ -17,7 +17,16 @@ from gymnasium import spaces
 from prefenvs.envs.actions import box_action, reset_options
 
 OBJECTIVES: tuple[str, ...] = ("task", "goal", "humans", "speed", "walls")
-"""Names of the five objectives, in the order of the vector reward."""
+"""Names of the five objectives, in the order of the vector reward (``objective_set="extended"``)."""
+
+PAPER_OBJECTIVES: tuple[str, ...] = ("goal", "humans", "speed", "walls")
+"""MOSAIC's four SocialNav features (Sec. V: distance to the goal, proximity to humans, the
+robot's speed, distance to walls), ``objective_set="paper"`` (id ``prefenvs/SocialNavPaper-v0``)."""
+
+OBJECTIVE_SETS: dict[str, tuple[str, ...]] = {"extended": OBJECTIVES, "paper": PAPER_OBJECTIVES}
+"""The selectable objective sets. "extended" (``prefenvs/SocialNav-v0``) adds "task" to the
+paper's four, a departure: a sparse success bonus (10 on reaching the star) that "goal"'s dense
+distance does not give."""
 
 HUMAN_CAP = 2.0
 """Distances to people beyond this [m] count as this much (far enough is far enough)."""
@@ -40,7 +49,8 @@ class SocialNavEnv(gym.Env):
     inf raises ValueError (it would poison the rest of the episode).
 
     ## Rewards
-    A vector of shape (5,), float64, one entry per :data:`OBJECTIVES` (higher = more of it):
+    A vector of shape (5,), float64, one entry per :data:`OBJECTIVES` (higher = more of it); with
+    ``objective_set="paper"`` shape (4,), the paper's :data:`PAPER_OBJECTIVES` (no "task"):
 
     - task: 10 on reaching the goal, else the progress towards it this step [m] (in [-0.5, 10]).
     - goal: minus the distance to the goal [m] (in [-hypot(length, width), 0]).
@@ -57,7 +67,9 @@ class SocialNavEnv(gym.Env):
 
     ## Arguments
     length, width: corridor size [m]; n_humans: walking people; max_speed [m/s]; dt [s];
-    render_mode: None or "rgb_array" (frames of shape (height, width_px, 3), uint8).
+    render_mode: None or "rgb_array" (frames of shape (height, width_px, 3), uint8);
+    objective_set: a key of :data:`OBJECTIVE_SETS` ("extended", default of
+    ``prefenvs/SocialNav-v0``, or "paper").
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
@@ -74,7 +86,11 @@ class SocialNavEnv(gym.Env):
         goal_radius: float = 0.4,
         max_episode_steps: int = 200,
         pixels_per_metre: int = 32,
+        objective_set: str = "extended",
     ) -> None:
+        if objective_set not in OBJECTIVE_SETS:
+            raise ValueError(f"objective_set must be one of {sorted(OBJECTIVE_SETS)}, got "
+                             f"{objective_set!r}")
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         if not (length > 2.0 and width > 1.0):
@@ -95,13 +111,14 @@ class SocialNavEnv(gym.Env):
         self.observation_space = spaces.Box(-bound, bound, (n_obs,), np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
         diag = float(np.hypot(self.length, self.width))
+        self.objectives = OBJECTIVE_SETS[objective_set]
+        self._columns = [OBJECTIVES.index(o) for o in self.objectives]
         self.reward_space = spaces.Box(
-            low=np.array([-self.max_speed * self.dt, -diag, 0.0, 0.0, 0.0]),
-            high=np.array([10.0, 0.0, HUMAN_CAP, self.max_speed, WALL_CAP]),
+            low=np.array([-self.max_speed * self.dt, -diag, 0.0, 0.0, 0.0])[self._columns],
+            high=np.array([10.0, 0.0, HUMAN_CAP, self.max_speed, WALL_CAP])[self._columns],
             dtype=np.float64,
         )
-        self.reward_dim = len(OBJECTIVES)
-        self.objectives = OBJECTIVES
+        self.reward_dim = len(self.objectives)
         self._pos = np.zeros(2)
         self._vel = np.zeros(2)
         self._goal = np.zeros(2)
@@ -191,7 +208,7 @@ class SocialNavEnv(gym.Env):
         goal, humans, speed, walls = self._features()
         reached = -goal <= self.goal_radius
         task = 10.0 if reached else before + goal
-        vec = np.array([task, goal, humans, speed, walls], dtype=np.float64)
+        vec = np.array([task, goal, humans, speed, walls], dtype=np.float64)[self._columns]
         info = self._info()
         info["vector_reward"] = vec
         info["true_reward"] = float(task)

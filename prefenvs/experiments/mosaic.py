@@ -8,7 +8,10 @@ sampling). All MOSAIC conditions combine the objectives with Ω_w read from the 
 (the paper's LLM_weights, here the offline vote); the two without "weighted" sample queries by
 the *unweighted* ensemble variance (``query_sampling="variance"``). Two extra conditions, off
 by default: ``weighted_mosaic_preference_variance`` (the older Σ_i w_i Var P_i query score) and
-``mosaic_uniform_weights`` (Ω_w fixed to 1/k instead of the text's). The MOSAIC conditions ask
+``mosaic_uniform_weights`` (Ω_w fixed to 1/k instead of the text's),
+``weighted_mosaic_literal_variance`` (the paper's variance formula read literally, the spread of
+the objective estimates) and ``weighted_mosaic_no_inheritance`` (unlabelled objectives dropped
+instead of inheriting μ; with ``teacher.mention: reasons`` the inheritance ablation). The MOSAIC conditions ask
 :class:`oracles.MultiObjectiveTeacher` with the same hidden weights. Every (task, condition,
 seed) trains in its own process; the evaluation runs the deterministic policy and sums the
 objective vector of each episode.
@@ -53,7 +56,8 @@ __all__ = ["MosaicAblationConfig", "TaskConfig", "MultiObjectiveTeacherConfig",
            "run_mosaic_ablation", "CONDITIONS"]
 
 Condition = Literal["preference", "mosaic_no_highlights", "mosaic", "weighted_mosaic",
-                    "weighted_mosaic_preference_variance", "mosaic_uniform_weights"]
+                    "weighted_mosaic_preference_variance", "mosaic_uniform_weights",
+                    "weighted_mosaic_literal_variance", "weighted_mosaic_no_inheritance"]
 CONDITIONS: tuple[str, ...] = ("preference", "mosaic_no_highlights", "mosaic", "weighted_mosaic")
 """The paper's four conditions (Table I), the default."""
 CONDITION_SETTINGS: dict[str, dict[str, Any]] = {
@@ -64,6 +68,10 @@ CONDITION_SETTINGS: dict[str, dict[str, Any]] = {
         "use_highlights": True, "query_sampling": "weighted_preference_variance"},
     "mosaic_uniform_weights": {"use_highlights": True, "query_sampling": "variance",
                                "weights": "uniform"},
+    "weighted_mosaic_literal_variance": {
+        "use_highlights": True, "query_sampling": "literal_weighted_variance"},
+    "weighted_mosaic_no_inheritance": {
+        "use_highlights": True, "query_sampling": "weighted_variance", "inherit_mu": False},
 }
 """:class:`agents.MOSAIC` arguments of each MOSAIC condition (``weights`` default "language")."""
 
@@ -87,6 +95,9 @@ class MultiObjectiveTeacherConfig(StrictModel):
     highlight_len: int = Field(10, ge=1)
     highlight_fraction: float = Field(0.25, ge=0, le=1)
     max_reasons: int = Field(2, ge=1)
+    mention: Literal["all", "reasons"] = "all"
+    """Which objectives an answer labels: every weighted one, or only those its reasons name
+    (``oracles.MultiObjectiveTeacher``'s ``mention``)."""
 
 
 class MosaicSettings(StrictModel):
@@ -187,7 +198,8 @@ def _train_one(data: dict[str, Any], task_index: int, condition: str, seed: int,
         t = config.teacher
         teacher = MultiObjectiveTeacher(
             w, features, beta=t.beta, highlight_len=t.highlight_len,
-            highlight_fraction=t.highlight_fraction, max_reasons=t.max_reasons, seed=seed,
+            highlight_fraction=t.highlight_fraction, max_reasons=t.max_reasons,
+            mention=t.mention, seed=seed,
         )
     store = Path(out_dir) / "labels.sqlite"
     recorder = RecordingTeacher(teacher, store, session=session,  # the teacher's own id
@@ -201,9 +213,9 @@ def _train_one(data: dict[str, Any], task_index: int, condition: str, seed: int,
     def build() -> Any:
         if learner is PEBBLE:
             return PEBBLE("MlpPolicy", env, recorder, **common)
-        settings = {"weights": "language", **CONDITION_SETTINGS[condition]}
-        return MOSAIC("MlpPolicy", env, recorder, features=features, **settings,
-                      **config.mosaic.model_dump(), **common)
+        settings = {"weights": "language", **config.mosaic.model_dump(),
+                    **CONDITION_SETTINGS[condition]}
+        return MOSAIC("MlpPolicy", env, recorder, features=features, **settings, **common)
 
     model, state = start_or_resume(checkpoint, learner, env, recorder, build)
     rows: list[dict[str, Any]] = state.get("rows", [])

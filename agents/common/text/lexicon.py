@@ -201,9 +201,11 @@ LEXICONS: dict[str, FeatureLexicon] = {
 def _feature_sets() -> dict[str, tuple[str, ...]]:
     from prefenvs.envs.mo_metaworld import OBJECTIVES as METAWORLD
     from prefenvs.envs.social_nav import OBJECTIVES as SOCIAL_NAV
+    from prefenvs.envs.social_nav import PAPER_OBJECTIVES as SOCIAL_NAV_PAPER
 
     return {
         "prefenvs/SocialNav-v0": SOCIAL_NAV,
+        "prefenvs/SocialNavPaper-v0": SOCIAL_NAV_PAPER,
         "prefenvs/MO-ButtonPress-v0": METAWORLD,
         "prefenvs/MO-ButtonPressWall-v0": METAWORLD,
         "prefenvs/MO-DrawerClose-v0": METAWORLD,

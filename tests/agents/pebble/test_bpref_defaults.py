@@ -170,3 +170,17 @@ def test_bpref_sac_kwargs_build_a_model(env):
     assert model.target_update_interval == 2 and model.batch_size == 512
     with pytest.raises(KeyError, match="suite"):
         bpref_sac_kwargs("atari")
+
+
+def test_an_epoch_is_one_pass_of_ceil_n_over_b_minibatches_as_bpref_counts():
+    """B-Pref's train_reward: ceil(N / 128) minibatches per pass, reward_update passes."""
+    from agents.common.reward_models import RewardEnsemble
+
+    rng = np.random.default_rng(0)
+    seg0, seg1 = rng.normal(size=(2, 50, 4, 3)).astype(np.float32)
+    mu = rng.integers(0, 2, 50).astype(np.float32)
+    model = RewardEnsemble(3, hidden_sizes=(4,), precision="float32", seed=0)
+    result = model.train(seg0, seg1, mu, batch_size=16, max_epochs=3, target_accuracy=1.0)
+    assert (result.epochs, result.minibatches) == (3, 3 * 4)
+    result = model.train(seg0, seg1, mu, batch_size=128, max_epochs=10, target_accuracy=1.0)
+    assert result.minibatches == 10  # 50 labels, batch 128: one Adam step per epoch
