@@ -96,3 +96,20 @@ def test_unmentioned_objectives_inherit_mu_or_are_dropped(inherit, expected):
     labels, _ = model._answer_labels(ComparisonAnswer(mu=1.0, per_objective=(1.0, 0.0, None,
                                                                              None)))
     assert labels == expected
+
+
+def test_inheritance_config_asks_a_partial_teacher_with_and_without_inheritance():
+    from pathlib import Path
+
+    import yaml
+
+    from prefenvs.experiments.mosaic import CONDITION_SETTINGS, MosaicAblationConfig
+
+    path = Path(__file__).resolve().parents[3] / "configs" / "mosaic_inheritance.yaml"
+    config = MosaicAblationConfig.model_validate(yaml.safe_load(path.read_text()))
+    assert config.teacher.mention == "reasons"
+    assert config.tasks[0].env_id == "prefenvs/SocialNavPaper-v0"
+    assert [CONDITION_SETTINGS[c].get("inherit_mu", config.mosaic.inherit_mu)
+            for c in config.conditions] == [True, False]
+    assert CONDITION_SETTINGS["weighted_mosaic_literal_variance"]["query_sampling"] == \
+        "literal_weighted_variance"
