@@ -769,8 +769,11 @@ class PEBBLE(FastSAC):
         )
 
     def _reset_critic(self) -> None:
-        """Re-initialize the critic and its target, restart the critic's optimizer, then take
-        ``reset_update`` SAC gradient steps (B-Pref's ``reset_critic`` + ``update_after_reset``)."""
+        """Re-initialize the critic and its target and restart the critic's optimizer.
+
+        Then ``reset_update`` SAC gradient steps follow (B-Pref's ``reset_critic`` and
+        ``update_after_reset``).
+        """
         for module in self.critic.modules():
             if isinstance(module, th.nn.Linear):
                 module.reset_parameters()

@@ -209,6 +209,9 @@ class PrefPPO(PPO):
         self.share_true_reward = share_true_reward
         self.shares_true_reward = bool(share_true_reward)
         self.reset_critic = bool(reset_critic)
+        # PEBBLE's query pool (B-Pref's last 100 episodes) is not needed: the segment buffer is
+        # itself the recent window (segment_buffer_size transitions), so queries use all of it
+        self.query_episodes: int | None = None
         self.feedback_kind = feedback_kind if isinstance(feedback_kind, str) else list(
             feedback_kind)
         self.feedback_schedule = schedule

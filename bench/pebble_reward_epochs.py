@@ -90,7 +90,8 @@ def bpref_loop(model, seg0, seg1, mu, reward_update: int, batch: int = 128) -> t
     labels = th.as_tensor(mu)
     steps = 0
     model.members.train()
-    for outer in range(1, reward_update + 1):
+    outer = 0
+    for outer in range(1, reward_update + 1):  # noqa: B007  (returned: passes run)
         perms = [model.rng.permutation(n) for _ in model.members]
         inner = int(np.ceil(n / batch))
         correct = np.zeros(len(model.members))

@@ -1,4 +1,4 @@
-"""B-Pref's SAC settings on stable-baselines3: its actor's log-std squashing and its hyper-parameters.
+"""B-Pref's SAC on stable-baselines3: its actor's log-std squashing and its hyper-parameters.
 
 PEBBLE's published runs (B-Pref, ``rll-research/BPref``: ``agent/sac.py``, ``agent/actor.py``,
 ``config/agent/sac.yaml`` and the ``scripts/<task>/.../run_PEBBLE.sh`` lines) use a SAC that
@@ -99,6 +99,7 @@ class BPrefSACPolicy(SACPolicy):
         super().__init__(*args, **kwargs)
 
     def make_actor(self, features_extractor: Any = None) -> TanhLogStdActor:
+        """SB3's actor with B-Pref's tanh-squashed log-std (``log_std_bounds``)."""
         kwargs = self._update_features_extractor(self.actor_kwargs, features_extractor)
         return TanhLogStdActor(**kwargs, log_std_bounds=self.log_std_bounds).to(self.device)
 

@@ -193,8 +193,10 @@ def recent_episode_mask(buffer: TrueRewardReplayBuffer, episodes: int) -> np.nda
 
 def _valid_starts(buffer: TrueRewardReplayBuffer, segment_len: int,
                   recent_episodes: int | None = None) -> np.ndarray:
-    """(slot positions in chronological order, env) of starts of segments inside one episode
-    (of the ``recent_episodes`` most recent finished ones, if given)."""
+    """(slot positions in chronological order, env) of starts of segments inside one episode.
+
+    Only the ``recent_episodes`` most recent finished episodes count, if given.
+    """
     order = buffer.chronological()
     if len(order) < segment_len:
         return np.zeros((0, 2), dtype=np.int64)

@@ -277,8 +277,11 @@ class MultiObjectiveTeacher:
         return tuple(out)
 
     def _reason_objectives(self, mu: float, R: np.ndarray) -> list[int]:
-        """Objectives the reasons name: the ``max_reasons`` largest positive contributions to
-        the preferred side's utility (none for a tie)."""
+        """Objectives the reasons name (none for a tie).
+
+        They are the ``max_reasons`` largest positive contributions to the preferred side's
+        utility.
+        """
         if mu == 0.5:
             return []
         contrib = self.weights * (R[1] - R[0]) * (1 if int(mu) == 1 else -1)

@@ -17,7 +17,7 @@ from gymnasium import spaces
 from prefenvs.envs.actions import box_action, reset_options
 
 OBJECTIVES: tuple[str, ...] = ("task", "goal", "humans", "speed", "walls")
-"""Names of the five objectives, in the order of the vector reward (``objective_set="extended"``)."""
+"""The five objectives, in the order of the vector reward (``objective_set="extended"``)."""
 
 PAPER_OBJECTIVES: tuple[str, ...] = ("goal", "humans", "speed", "walls")
 """MOSAIC's four SocialNav features (Sec. V: distance to the goal, proximity to humans, the

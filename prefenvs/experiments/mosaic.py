@@ -11,7 +11,8 @@ by default: ``weighted_mosaic_preference_variance`` (the older Σ_i w_i Var P_i 
 ``mosaic_uniform_weights`` (Ω_w fixed to 1/k instead of the text's),
 ``weighted_mosaic_literal_variance`` (the paper's variance formula read literally, the spread of
 the objective estimates) and ``weighted_mosaic_no_inheritance`` (unlabelled objectives dropped
-instead of inheriting μ; with ``teacher.mention: reasons`` the inheritance ablation). The MOSAIC conditions ask
+instead of inheriting μ; with ``teacher.mention: reasons`` the inheritance ablation). The MOSAIC
+conditions ask
 :class:`oracles.MultiObjectiveTeacher` with the same hidden weights. Every (task, condition,
 seed) trains in its own process; the evaluation runs the deterministic policy and sums the
 objective vector of each episode.

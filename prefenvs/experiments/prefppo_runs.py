@@ -37,6 +37,12 @@ def make_vec(make_env: Callable[[], Any], n_envs: int, seed: int) -> Any:
     return make_vec_env(make_env, n_envs=n_envs, seed=seed)
 
 
+SAC_ONLY_SETTINGS = ("query_episodes", "intrinsic_input", "reset_update")
+"""Keys of the ``pebble`` section that only PEBBLE's SAC schedule has (B-Pref's replay query
+pool, the entropy input of SAC pre-training, the gradient steps after the critic reset): PrefPPO
+has its own segment buffer, pre-training and value-function reset, so they are left out."""
+
+
 def prefppo_builder(ppo: Any, feedback: dict[str, Any], make_env: Callable[[], Any],
                     teacher: Any, seed: int, verbose: int, device: str
                     ) -> tuple[Any, Any, Callable[[], Any]]:
@@ -56,7 +62,8 @@ def prefppo_builder(ppo: Any, feedback: dict[str, Any], make_env: Callable[[], A
 
     env = make_vec(make_env, ppo.n_envs, seed)
     own = {"unsup_n_epochs": ppo.unsup_n_epochs, "segment_buffer_size": ppo.segment_buffer_size}
-    kwargs = {**feedback, **own, **ppo_kwargs(ppo, seed, verbose, device)}
+    shared = {k: v for k, v in feedback.items() if k not in SAC_ONLY_SETTINGS}
+    kwargs = {**shared, **own, **ppo_kwargs(ppo, seed, verbose, device)}
     return PrefPPO, env, lambda: PrefPPO("MlpPolicy", env, teacher, **kwargs)
 
 

@@ -6,10 +6,10 @@ import pytest
 from stable_baselines3 import SAC
 
 from agents import MOSAIC, PEBBLE
-from agents.pebble import INTRINSIC_INPUTS
 from agents.common.fast_sac import FastSAC
 from agents.common.query_selection import QUERY_SELECTORS
 from agents.common.reward_models import PRECISIONS
+from agents.pebble import INTRINSIC_INPUTS
 from oracles.simulated.scripted import PRESETS
 from prefenvs.experiments.mosaic import MosaicSettings
 from prefenvs.experiments.pebble import PebbleSettings, SacSettings, ScriptedTeacherConfig

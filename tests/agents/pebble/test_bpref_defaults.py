@@ -112,7 +112,8 @@ def test_target_update_interval_counts_over_calls(env):
         before = [p.clone() for p in model.critic_target.parameters()]
         n = model._n_updates
         model.train(1, batch_size=8)
-        moved = any(not th.equal(a, b) for a, b in zip(before, model.critic_target.parameters()))
+        target = model.critic_target.parameters()
+        moved = any(not th.equal(a, b) for a, b in zip(before, target, strict=True))
         changed.append((n % 2 == 0, moved))
     assert all(even == moved for even, moved in changed)
 
