@@ -40,6 +40,11 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--out", type=_out_dir, default=Path("runs/demo"), help="run folder")
     demo.add_argument("--config", type=Path, default=None,
                       help="YAML config (default: the embedded default)")
+    demo.add_argument("--teacher", choices=("simulated", "web", "terminal"), default=None,
+                      help="who chooses the options: the simulated user (default), a person "
+                           "at the labelling page (web) or at this terminal")
+    demo.add_argument("--labeller", default=None,
+                      help="the person's labeller id (web: carried by the printed URL)")
     _add_optimizer_flags(demo)
 
     front = sub.add_parser(
@@ -258,6 +263,16 @@ def _run_demo(args: argparse.Namespace) -> int:
         kind, config = load_experiment_config(args.config)
         kind_runner = kind.runner
     config = _apply_optimizer_flags(config, args)
+    people = {k: v for k, v in (("teacher", args.teacher), ("labeller", args.labeller))
+              if v is not None}
+    if people:
+        if not isinstance(config, OptionSessionConfig):
+            raise PrefenvsError(f"--teacher and --labeller apply to option_session configs, "
+                                f"not to {config.experiment}")
+        from prefenvs.experiments.config import validate_config
+
+        config = validate_config({**config.model_dump(), **people}, OptionSessionConfig,
+                                 "command line")
     verbose = 0 if args.quiet else args.verbose
     out = kind_runner(config, args.out, verbose)
     if verbose:

@@ -350,24 +350,19 @@ def _clip_renderer(task: FeedbackTaskConfig) -> Any:
 def _people(config: FeedbackKindsConfig, task: FeedbackTaskConfig, store: Path,
             session: str) -> Any:
     """The teacher of ``answered_by`` people (their answers land in ``store``), or None."""
-    if config.answered_by == "web":
-        from oracles.human.web import WebTeacher
+    from prefenvs.experiments.people import person_teacher
 
+    if config.answered_by == "web":
         if str(store) not in _PAGES:  # the URL names the person when `labeller:` is set
             labeller = config.labeller if "labeller" in config.model_fields_set else ""
-            _PAGES[str(store)] = WebTeacher(store, serve=True, port=0, timeout=None,
-                                            labeller=labeller)
+            _PAGES[str(store)] = person_teacher("web", store, labeller=labeller)
         page = _PAGES[str(store)]
         page.session = session
         page.render = _clip_renderer(task)
         return page
     if config.answered_by == "terminal":
-        from oracles import RecordingTeacher
-        from oracles.human.terminal import TerminalTeacher
-
-        return RecordingTeacher(TerminalTeacher(labeller=config.labeller,
-                                                render=_clip_renderer(task)), store,
-                                session=session, reuse_answers=True)
+        return person_teacher("terminal", store, labeller=config.labeller, session=session,
+                              render=_clip_renderer(task), reuse_answers=True)
     return None
 
 

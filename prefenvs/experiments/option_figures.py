@@ -11,13 +11,13 @@ from prefenvs.experiments.plotting import band_note, integer_ticks, mean_band
 from prefenvs.experiments.runs import pyplot, save_figure
 
 
-def plot_session(front: ParetoFront, records: list, truth: np.ndarray, path: Path,
+def plot_session(front: ParetoFront, records: list, truth: np.ndarray | None, path: Path,
                  title: str = "") -> Path:
     """Plot one session like the paper's Figure 3.
 
     Left: the front in preference space with the shown and executed options, the estimate
     after each execution and the true p*. Right: the executed reproductions against the
-    demonstration.
+    demonstration. ``truth`` None (a person taught: p* unknown) leaves p* out.
     """
     fig = pyplot().figure(figsize=(12, 5.5))
     ax = fig.add_subplot(1, 2, 1, projection="3d")
@@ -29,7 +29,9 @@ def plot_session(front: ParetoFront, records: list, truth: np.ndarray, path: Pat
     ax.scatter(*p[executed].T, s=50, c="tab:orange", marker="s", label="executed")
     est = np.stack([r.estimate for r in records])
     ax.plot(*est.T, "-o", c="tab:green", ms=4, label="estimate after each execution")
-    ax.scatter(*np.asarray(truth)[:, None], s=120, c="tab:red", marker="*", label="true p*")
+    if truth is not None:
+        ax.scatter(*np.asarray(truth)[:, None], s=120, c="tab:red", marker="*",
+                   label="true p*")
     ax.set_xlabel("SSE")
     ax.set_ylabel("angular")
     ax.set_zlabel("jerk")

@@ -3,8 +3,10 @@
 - :func:`run_session` drives :class:`prefenvs.envs.option_selection.env.OptionSelectionEnv` with any
   :class:`oracles.ChoiceTeacher` (a simulated user, a person at the labelling page, a replay)
   and records the estimate after each execution.
-- ``experiment: option_session`` (the main job, ``prefenvs demo``): one simulated user, both
-  presenters, two tasks with the estimate carried over; labels go to the run's label store.
+- ``experiment: option_session`` (the main job, ``prefenvs demo``): one simulated user (p* near
+  the front by default) or a person (``teacher: web|terminal``), both presenters, two tasks
+  with the estimate carried over; labels go to the run's label store; the summary gives the
+  error and the regret of the estimate.
 - ``experiment: preference_recovery``: many simulated users with random p*, every presenter,
   estimate error and regret per execution with 95% confidence intervals, and the paper's
   validation that dominated options are picked less often than Pareto ones.
@@ -99,7 +101,13 @@ class UserConfig(StrictModel):
     """A simulated preference-space user."""
 
     preference: list[float] | None = None
-    """p* (3 values in [0, 1]); ``None`` draws it uniformly in the cube from ``seed``."""
+    """p* (3 values in [0, 1]); ``None`` draws it as ``kind`` says from ``seed``."""
+    kind: Literal["near_front", "uniform"] = "near_front"
+    """How an unset p* is drawn: ``near_front``, a random point of the first task's front plus
+    Gaussian noise (``noise``), clipped to the cube (a user whom the options can satisfy);
+    ``uniform``, uniform in the cube (often far from every option: the weak case)."""
+    noise: float = Field(0.05, ge=0)
+    """Std of ``near_front``'s noise (preference-space units)."""
     temperature: float = Field(0.05, gt=0)
     mode: Literal["luce", "nearest"] = "luce"
     shift: float = Field(0.0, ge=0)
@@ -112,10 +120,11 @@ class UserConfig(StrictModel):
             raise ValueError(f"preference must be 3 values in [0, 1], got {v}")
         return v
 
-    def make(self) -> PreferenceSpaceUser:
-        """The user this config describes."""
+    def make(self, front_points: np.ndarray) -> PreferenceSpaceUser:
+        """The user this config describes; ``front_points`` (M, 3): the first task's front."""
         rng = np.random.default_rng(self.seed)
-        p = np.asarray(self.preference) if self.preference is not None else rng.uniform(0, 1, 3)
+        p = (np.asarray(self.preference) if self.preference is not None
+             else draw_preferences(self.kind, front_points, 1, self.noise, rng)[0])
         return PreferenceSpaceUser(p, temperature=self.temperature, mode=self.mode,
                                    shift=self.shift, seed=self.seed)
 
@@ -143,9 +152,16 @@ class SpaceConfig(StrictModel):
 
 
 class OptionSessionConfig(StrictModel):
-    """The main job: a simulated user teaches two tasks with each presenter."""
+    """The main job: a simulated user (or a person) teaches two tasks with each presenter."""
 
     experiment: Literal["option_session"] = "option_session"
+    teacher: Literal["simulated", "web", "terminal"] = "simulated"
+    """Who chooses the options: ``simulated``, the ``user`` below; ``web``, a person at the
+    labelling page the run serves on its label store (the printed URL); ``terminal``, a person
+    at this terminal. A person's p* is unknown, so the summary then has no error or regret."""
+    labeller: str = ""
+    """A person's labeller id: with ``web`` the printed URL carries it (``&labeller=``; ""
+    lets the page ask), with ``terminal`` it is recorded (""  means ``terminal``)."""
     tasks: list[DemoConfig] = [DemoConfig(source="synthetic:reach"),
                                DemoConfig(source="synthetic:press")]
     presenters: list[PresenterName] = ["paper", "infogain"]
@@ -154,6 +170,15 @@ class OptionSessionConfig(StrictModel):
     front: OptimizerConfig = Field(default_factory=_front_optimizer)
     space: SpaceConfig = SpaceConfig()
     seed: Seed = 0
+
+    @field_validator("labeller")
+    @classmethod
+    def _labeller(cls, v: str) -> str:
+        if v:
+            from oracles.human.ids import check_labeller  # the page's rule for labeller ids
+
+            check_labeller(v)
+        return v
 
 
 UserKind = Literal["on_front", "near_front", "uniform", "shifting"]
@@ -205,61 +230,121 @@ def run_option_sessions(config: OptionSessionConfig, out_dir: Path, verbose: int
     from tqdm.auto import tqdm
 
     from prefenvs.experiments.option_figures import plot_session
+    from prefenvs.experiments.people import person_teacher
 
     out = start_run_folder(out_dir, config)
     demos = [load_demo_source(task) for task in config.tasks]
     rows, figures = [], []
     with LabelStore(out / "labels.sqlite") as store:
+        page = (person_teacher("web", store, labeller=config.labeller)
+                if config.teacher == "web" else None)
         bar = tqdm(total=len(config.presenters) * len(demos), desc="sessions",
-                   disable=verbose < 1)
+                   disable=verbose < 1 or config.teacher != "simulated")
         for presenter in config.presenters:
-            user = config.user.make()
-            teacher = RecordingTeacher(user, store, teacher_id=f"simulated-user/{presenter}",
-                                       session=presenter)
             env = OptionSelectionEnv(demos[0], presenter=presenter,
                                      executions=config.executions,
                                      front_kwargs=_front_kwargs(config.front),
                                      **config.space.env_kwargs())
+            user: PreferenceSpaceUser | None = None
+            if config.teacher == "simulated":
+                env.reset(seed=config.seed)  # the first task's front, for a user near it
+                user = config.user.make(env.unwrapped.front.preference)
+                teacher: ChoiceTeacher = RecordingTeacher(
+                    user, store, teacher_id=f"simulated-user/{presenter}", session=presenter)
+            elif page is not None:
+                page.session = presenter
+                teacher = page
+            else:
+                teacher = person_teacher("terminal", store, labeller=config.labeller,
+                                         session=presenter)
             for t, (task, demo) in enumerate(zip(config.tasks, demos, strict=True)):
-                if t > 0:
+                if t > 0 and user is not None:
                     user.new_task()
                 records = run_session(
                     env, teacher, seed=config.seed if t == 0 else None,
                     options={"demonstration": demo, "task": task.source, "forget": t == 0})
+                front = env.unwrapped.front
+                truth = None if user is None else user.preference
                 for r in records:
                     rows.append({"presenter": presenter, "task": r.task,
                                  "execution": r.execution, "executed": r.executed,
-                                 "error": float(np.linalg.norm(r.estimate - user.preference)),
+                                 **session_scores(front.preference, r.estimate, truth),
                                  **{f"estimate_{k}": float(v) for k, v in
                                     zip("xyz", r.estimate, strict=True)},
-                                 **{f"truth_{k}": float(v) for k, v in
-                                    zip("xyz", user.preference, strict=True)}})
-                figures.append(plot_session(env.unwrapped.front, records, user.preference,
+                                 **({} if truth is None else
+                                    {f"truth_{k}": float(v) for k, v in
+                                     zip("xyz", truth, strict=True)})})
+                figures.append(plot_session(front, records, truth,
                                             out / f"session_{presenter}_{t}.png",
                                             title=f"{presenter} presenter, task {task.source}"))
                 bar.update()
         bar.close()
+        if page is not None:
+            page.close()
         n_labels = len(store)
+        n_labellers = len(store.teachers())
     write_csv(out / "sessions.csv", rows)
-    _write_session_summary(config, rows, n_labels, figures, out / "summary.md")
+    _write_session_summary(config, rows, n_labels, n_labellers, figures, out / "summary.md")
     if verbose:
         print(f"sessions done; results in {out}")
     return out
 
 
+def session_scores(front_points: np.ndarray, estimate: np.ndarray,
+                   truth: np.ndarray | None) -> dict[str, float]:
+    """The summary's scores of one estimate (preference-space distances, unitless).
+
+    Args:
+        front_points: the task front's preference coordinates, (M, 3).
+        estimate: the estimate, (3,).
+        truth: the user's p*, (3,); None for a person (p* unknown: no scores).
+
+    Returns:
+        ``error`` = ||estimate - p*|| and ``regret`` = the distance from the front point the
+        estimate selects (the one nearest it) to the user's best front point (the one nearest
+        p*): 0 when the estimate already picks what the user would; ``selected`` and ``best``
+        are those points' front indices. Empty for ``truth`` None.
+    """
+    if truth is None:
+        return {}
+    selected = int(np.argmin(np.linalg.norm(front_points - estimate, axis=1)))
+    best = int(np.argmin(np.linalg.norm(front_points - truth, axis=1)))
+    return {"error": float(np.linalg.norm(estimate - truth)),
+            "regret": float(np.linalg.norm(front_points[selected] - front_points[best])),
+            "selected": selected, "best": best}
+
+
 def _write_session_summary(config: OptionSessionConfig, rows: list[dict], n_labels: int,
-                           figures: list[Path], path: Path) -> None:
+                           n_labellers: int, figures: list[Path], path: Path) -> None:
+    if config.teacher == "simulated":
+        who = (f"A simulated user (Luce temperature {config.user.temperature}, p* "
+               + ("set in the config" if config.user.preference is not None else
+                  f"drawn {config.user.kind.replace('_', ' ')}") + ")")
+    else:
+        place = "at the labelling page" if config.teacher == "web" else "at the terminal"
+        who = (f"A person {place} ({n_labellers} labeller id"
+               f"{'s' if n_labellers != 1 else ''})")
     lines = ["# Option-selection sessions", "",
-             f"A simulated user (Luce temperature {config.user.temperature}) teaches "
-             f"{len(config.tasks)} tasks in turn with each presenter; the estimate carries "
-             f"over between tasks. {n_labels} answers are in `labels.sqlite`.", "",
-             "| presenter | task | execution | estimate | truth p* | error |",
-             "|---|---|---|---|---|---|"]
+             f"{who} teaches {len(config.tasks)} tasks in turn with each presenter; the "
+             f"estimate carries over between tasks. {n_labels} answers are in "
+             "`labels.sqlite`.", ""]
+    if config.teacher == "simulated":
+        lines += ["error = ||estimate - p*||; regret = distance from the front point the "
+                  "estimate selects (nearest it) to the user's best front point (nearest p*); "
+                  "preference-space units (the cube's diagonal is 1.73).", "",
+                  "| presenter | task | execution | estimate | truth p* | error | regret |",
+                  "|---|---|---|---|---|---|---|"]
+    else:
+        lines += ["| presenter | task | execution | estimate | executed option |",
+                  "|---|---|---|---|---|"]
     for r in rows:
         est = ", ".join(f"{r[f'estimate_{k}']:.3f}" for k in "xyz")
-        tru = ", ".join(f"{r[f'truth_{k}']:.3f}" for k in "xyz")
-        lines.append(f"| {r['presenter']} | {r['task']} | {r['execution']} | ({est}) | "
-                     f"({tru}) | {r['error']:.3f} |")
+        head = f"| {r['presenter']} | {r['task']} | {r['execution']} | ({est}) | "
+        if "error" in r:
+            tru = ", ".join(f"{r[f'truth_{k}']:.3f}" for k in "xyz")
+            lines.append(f"{head}({tru}) | {r['error']:.3f} | {r['regret']:.3f} |")
+        else:
+            lines.append(f"{head}{r['executed']} |")
     lines += ["", "## Figures", ""] + [f"![{f.stem}]({f.name})" for f in figures] + [""]
     write_summary(path, lines)
 
