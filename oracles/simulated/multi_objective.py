@@ -27,12 +27,16 @@ the hidden weights w (shape (k,)):
 - **text**: a preference sentence and one to ``max_reasons`` reasons for the objectives that
   contributed most to |U1 - U0|, from varied templates and synonyms, e.g. "I'd go with B: A
   stayed much closer to the people, which I didn't like." The text path is therefore exercised
-  end to end: :mod:`agents.common.text` reads the same information back.
+  end to end: :mod:`agents.common.text` reads the same information back. An objective with no
+  hand-written phrases in :data:`PHRASES` gets phrases made from its name's words
+  (:func:`name_phrases`: "had more crop yield", "scored lower on water use"), so the teacher
+  explains itself on any env.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Sequence
 
 import numpy as np
@@ -40,7 +44,7 @@ import numpy as np
 from oracles.context import VECTOR_REWARDS_KEY
 from oracles.queries import Comparison, ComparisonAnswer, Highlight
 
-__all__ = ["MENTIONS", "MultiObjectiveTeacher", "PHRASES", "window_sums"]
+__all__ = ["MENTIONS", "MultiObjectiveTeacher", "PHRASES", "name_phrases", "window_sums"]
 
 MENTIONS: tuple[str, ...] = ("all", "reasons")
 """Which objectives an answer labels: every weighted one, or those its reasons name."""
@@ -124,6 +128,25 @@ def window_sums(values: np.ndarray, length: int) -> np.ndarray:
     return c[length:] - c[:-length]
 
 
+def name_phrases(name: str) -> dict[str, tuple[str, ...]]:
+    """Reason phrases for an objective nobody wrote phrases for, from its name's words.
+
+    ``"crop_yield"``, ``"cropYield"`` and ``"crop-yield"`` all become "crop yield"; "high" says
+    there was more of it ("had more crop yield"), "low" less. The phrases name the objective
+    by its own words and a comparative, which is what
+    :class:`agents.common.text.OfflineParser` reads for a name without a built-in lexicon.
+
+    Raises:
+        ValueError: if the name has no letters or digits.
+    """
+    spaced = re.sub(r"(?<=[a-z0-9])(?=[A-Z])", " ", name)
+    words = " ".join(w.lower() for w in re.split(r"[^A-Za-z0-9]+", spaced) if w)
+    if not words:
+        raise ValueError(f"objective name {name!r} has no letters or digits to talk about")
+    return {"high": (f"had more {words}", f"had a higher {words}", f"scored higher on {words}"),
+            "low": (f"had less {words}", f"had a lower {words}", f"scored lower on {words}")}
+
+
 def _cap(s: str) -> str:
     return s[:1].upper() + s[1:]
 
@@ -197,6 +220,8 @@ class MultiObjectiveTeacher:
         self.max_reasons = int(max_reasons)
         self.mention = mention
         self.rng = np.random.default_rng(seed)
+        self.phrases = {f: PHRASES.get(f) or name_phrases(f) for f in features}
+        """Reason phrases of each objective: :data:`PHRASES`, else :func:`name_phrases`."""
 
     # ------------------------------------------------------------------ helpers
     def vector_rewards(self, query: Comparison) -> np.ndarray:
@@ -283,7 +308,7 @@ class MultiObjectiveTeacher:
             return []
         contrib = self.weights * (R[1] - R[0]) * (1 if int(mu) == 1 else -1)
         order = [int(i) for i in np.argsort(-contrib, kind="stable") if contrib[i] > 0]
-        return [i for i in order if self.features[i] in PHRASES][: self.max_reasons]
+        return order[: self.max_reasons]  # every objective has phrases (self.phrases)
 
     def _text(self, mu: float, R: np.ndarray) -> str:
         rng = self.rng
@@ -294,7 +319,7 @@ class MultiObjectiveTeacher:
         head = str(rng.choice(_PREFER)).format(x=names[win], X=_cap(names[win]))
         reasons = []
         for i in self._reason_objectives(mu, R):
-            phrases = PHRASES[self.features[i]]
+            phrases = self.phrases[self.features[i]]
             about = int(rng.integers(2))  # talk about the winner or the loser
             more = int(R[1, i] > R[0, i])
             value = "high" if about == more else "low"
@@ -302,8 +327,8 @@ class MultiObjectiveTeacher:
             p = str(rng.choice(phrases[value]))
             template = str(rng.choice(_LIKE if liked else _DISLIKE))
             reasons.append(template.format(x=names[about], X=names[about], p=p))
-        if not reasons:
-            return head
+        if not reasons:  # nothing spoke for the winner (a noisy label): no dangling colon
+            return head[:-1] + "." if head.endswith(":") else head
         body = reasons[0]
         for extra in reasons[1:]:
             join = str(rng.choice(_JOIN))

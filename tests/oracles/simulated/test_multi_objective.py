@@ -137,3 +137,29 @@ def test_bad_queries():
         ask(teacher, Rating(np.zeros((T, 2))))
     with pytest.raises(ValueError, match=re.escape("weights must be finite of shape (5,)")):
         MultiObjectiveTeacher([1.0, 2.0], FEATURES)
+
+
+def test_texts_on_an_env_without_phrases_name_its_objectives_and_recover_omega():
+    """Objective names nobody wrote phrases or a lexicon for: the texts still explain the
+    choice by those names, and the offline parser gets a non-uniform Ω_w in |w|'s order."""
+    from agents.common.text import omega_from_feedback
+    from oracles.simulated.multi_objective import PHRASES, name_phrases
+
+    features = ("crop_yield", "waterUse", "soil-erosion")
+    weights = np.array([0.6, -0.3, 0.1])
+    assert not set(features) & set(PHRASES)
+    assert name_phrases("waterUse")["low"][0] == "had less water use"
+    teacher = MultiObjectiveTeacher(weights, features, seed=1)
+    rng = np.random.default_rng(2)
+    parsed, verdict_only = [], 0
+    for _ in range(80):
+        r = rng.normal(size=(2, T, 3))
+        a = teacher.compare(_query(r, features))
+        assert not a.text.endswith(":")
+        verdict_only += a.mu != 0.5 and not re.search("crop yield|water use|soil erosion",
+                                                      a.text)
+        parsed.append(parse(a.text, features))
+    assert verdict_only == 0
+    omega = omega_from_feedback(parsed, features)
+    assert omega[0] > omega[1] > omega[2] and omega.max() - omega.min() > 0.2
+    np.testing.assert_array_equal(np.sign(objective_weights(parsed, features)), np.sign(weights))
