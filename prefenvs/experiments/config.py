@@ -193,7 +193,8 @@ class FrontConfig(StrictModel):
 def check_env_id(env_id: str, imports: list[str] | tuple[str, ...] = ()) -> str:
     """Raise ValueError (a config error) unless ``env_id`` is a registered gymnasium id.
 
-    ``prefenvs`` and the modules in ``imports`` are imported first, so that their ids count.
+    ``prefenvs``, MO-Gymnasium and the modules in ``imports`` are imported first, so that
+    their ids count.
     The message lists the closest registered ids.
     """
     import difflib
@@ -201,8 +202,9 @@ def check_env_id(env_id: str, imports: list[str] | tuple[str, ...] = ()) -> str:
 
     from gymnasium.envs.registration import registry
 
-    import prefenvs  # noqa: F401  (registers the prefenvs/ ids)
+    from prefenvs.experiments.env_checks import register_env_ids
 
+    register_env_ids()  # prefenvs/ and mo-* ids
     for module in imports:
         try:
             importlib.import_module(module)

@@ -33,12 +33,13 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field, model_validator
 
+from oracles.errors import ConfigError
 from prefenvs.experiments.checkpoints import (
     LearningCheckpoint,
     checkpoint_callback,
     start_or_resume,
 )
-from prefenvs.experiments.config import Seed, StrictModel
+from prefenvs.experiments.config import Seed, StrictModel, check_env_id
 from prefenvs.experiments.pebble import PebbleSettings, SacSettings, run_logger
 from prefenvs.experiments.plotting import band_note, mean_band
 from prefenvs.experiments.registry import register_experiment
@@ -86,6 +87,21 @@ class TaskConfig(StrictModel):
     """Hidden weights w, one per objective (negative: less is better)."""
     env_kwargs: dict[str, Any] = {}
     """Keyword arguments of ``gymnasium.make`` (e.g. ``max_episode_steps``)."""
+    objectives: list[str] | None = None
+    """Names of the vector reward's entries, in order, for the teacher's texts and the parser
+    (any words: "fuel", "time_penalty"); None: the built-in names of the id, else the env's
+    own ``objectives``, else "objective 1" ... "objective k"."""
+
+    def objective_names(self, k: int) -> tuple[str, ...]:
+        """The ``k`` objective names of this task (see ``objectives``)."""
+        from agents.common.text import features_for_env
+
+        if self.objectives is not None:
+            return tuple(self.objectives)
+        try:
+            return features_for_env(self.env_id)
+        except KeyError:  # an env that names none: numbered names the texts can still use
+            return tuple(f"objective {i + 1}" for i in range(k))
 
 
 class MultiObjectiveTeacherConfig(StrictModel):
@@ -138,17 +154,48 @@ class MosaicAblationConfig(StrictModel):
         from agents.common.text.lexicon import FEATURE_SETS
 
         for i, task in enumerate(self.tasks):
-            if task.env_id not in FEATURE_SETS:
+            check_env_id(task.env_id)
+            names = task.objectives or FEATURE_SETS.get(task.env_id)
+            if names is not None and len(task.weights) != len(names):
                 raise ValueError(
-                    f"tasks.{i}.env_id must be one of {sorted(FEATURE_SETS)}, got {task.env_id!r}"
-                )
-            k = len(FEATURE_SETS[task.env_id])
-            if len(task.weights) != k:
-                raise ValueError(
-                    f"tasks.{i}.weights must have {k} entries (objectives "
-                    f"{list(FEATURE_SETS[task.env_id])}), got {len(task.weights)}"
+                    f"tasks.{i}.weights must have {len(names)} entries (objectives "
+                    f"{list(names)}), got {len(task.weights)}"
                 )
         return self
+
+
+def check_mosaic_tasks(config: MosaicAblationConfig) -> None:
+    """Raise ConfigError, before any run starts, for a task MOSAIC cannot train on.
+
+    MOSAIC needs a vector reward of as many entries as ``weights`` (and ``objectives``) and
+    a Box action space (its SAC).
+    """
+    import gymnasium as gym
+
+    from prefenvs.experiments.env_checks import (
+        check_box_actions,
+        register_env_ids,
+        reward_shape,
+    )
+
+    register_env_ids()
+    for i, task in enumerate(config.tasks):
+        env = gym.make(task.env_id, **{"disable_env_checker": True, **task.env_kwargs})
+        try:
+            shape = reward_shape(env)
+            if len(shape) != 1:
+                raise ConfigError(
+                    f"tasks.{i}.env_id {task.env_id!r} has a scalar reward; MOSAIC needs a "
+                    "vector reward (an env with a reward_space, e.g. the mo-* ids): use the "
+                    "pebble kind for this env")
+            if len(task.weights) != shape[0] or len(task.objective_names(shape[0])) != shape[0]:
+                raise ConfigError(
+                    f"tasks.{i}: env_id {task.env_id!r} has {shape[0]} objectives; weights has "
+                    f"{len(task.weights)} and objectives "
+                    f"{list(task.objective_names(shape[0]))}")
+            check_box_actions(env, task.env_id, "MOSAIC")
+        finally:
+            env.close()
 
 
 def _evaluate(model: Any, env: Any, episodes: int, seed: int) -> np.ndarray:
@@ -172,7 +219,6 @@ def _train_one(data: dict[str, Any], task_index: int, condition: str, seed: int,
     from stable_baselines3.common.callbacks import BaseCallback
 
     import prefenvs  # noqa: F401  (registers the ids)
-    from agents.common.text import features_for_env
     from agents.mosaic import MOSAIC
     from agents.pebble import PEBBLE
     from oracles import MultiObjectiveTeacher, RecordingTeacher, ScriptedTeacher
@@ -187,8 +233,8 @@ def _train_one(data: dict[str, Any], task_index: int, condition: str, seed: int,
         return finished
     th.set_num_threads(config.torch_threads)
     w = np.asarray(task.weights)
-    features = features_for_env(task.env_id)
     env = make_mosaic_env(task.env_id, w, **task.env_kwargs)
+    features = task.objective_names(len(w))
     env.reset(seed=seed)
     eval_env = make_mosaic_env(task.env_id, w, **task.env_kwargs)
     session = f"{task.env_id}/{condition}/seed-{seed}"
@@ -265,12 +311,10 @@ def ablation_table(rows: list[dict[str, Any]], config: MosaicAblationConfig) -> 
     One block per task; rows are conditions, columns the paper's Total (plain sum of the
     per-objective returns), the hidden-weight sum w·R (``weighted_total``) and each objective.
     """
-    from agents.common.text import features_for_env
-
     final = config.total_timesteps
     lines: list[str] = []
     for task in config.tasks:
-        names = ["total", "weighted_total", *features_for_env(task.env_id)]
+        names = ["total", "weighted_total", *task.objective_names(len(task.weights))]
         lines += [f"### {task.env_id} (hidden weights {task.weights})", "",
                   "| condition | " + " | ".join(names) + " |",
                   "|---|" + "---|" * len(names)]
@@ -293,6 +337,7 @@ def ablation_table(rows: list[dict[str, Any]], config: MosaicAblationConfig) -> 
 def run_mosaic_ablation(config: MosaicAblationConfig, out_dir: str | Path,
                         verbose: int = 1) -> Path:
     """Train every (task, condition, seed) in parallel processes and write the run folder."""
+    check_mosaic_tasks(config)
     out = start_run_folder(out_dir, config)
     data = config.model_dump(mode="json")
     jobs = [(data, t, c, s, str(out), verbose) for t in range(len(config.tasks))

@@ -20,7 +20,6 @@ never asked a query twice and the run ends as an uninterrupted one ends
 
 from __future__ import annotations
 
-import importlib
 import time
 from pathlib import Path
 from typing import Any, Literal
@@ -191,6 +190,10 @@ class PebbleConfig(StrictModel):
     """Keyword arguments of ``gymnasium.make``."""
     env_imports: list[str] = []
     """Modules to import first so that their ids are registered (e.g. ``metaworld``)."""
+    reward_weights: list[float] | None = None
+    """For an env with a vector reward (``mo-*`` ids): the weights w of the scalar reward w·r
+    the teacher and the evaluation use; None = all ones (the objectives' sum). Must be unset
+    for a scalar-reward env (see :mod:`prefenvs.experiments.env_checks`)."""
     total_timesteps: int = Field(20_000, ge=1)
     seeds: list[Seed] = Field([0], min_length=1, max_length=1000)
     teacher: ScriptedTeacherConfig = ScriptedTeacherConfig()
@@ -223,15 +226,25 @@ class PebbleConfig(StrictModel):
 
 
 def _make_env(config: PebbleConfig, seed: int, env_id: str | None = None):
-    import gymnasium as gym
+    from prefenvs.experiments.env_checks import make_scalar_env, register_env_ids
 
-    import prefenvs  # noqa: F401  (registers prefenvs/ ids)
-
-    for module in config.env_imports:
-        importlib.import_module(module)
-    env = gym.make(env_id or config.env_id, **config.env_kwargs)
+    register_env_ids(config.env_imports)
+    env = make_scalar_env(env_id or config.env_id, config.env_kwargs, config.reward_weights)
     env.reset(seed=seed)
     return env
+
+
+def check_pebble_env(config: PebbleConfig) -> None:
+    """Raise ConfigError, before any run starts, if PEBBLE cannot train on the config's env."""
+    from prefenvs.experiments.env_checks import check_box_actions
+
+    env = _make_env(config, 0)  # also checks reward_weights against the reward's shape
+    try:
+        if config.learner == "pebble":
+            check_box_actions(env, config.env_id, alternative=(
+                "; for discrete actions use learner: prefppo (PPO underneath)"))
+    finally:
+        env.close()
 
 
 def run_logger(folder: Path, verbose: int = 0):
@@ -432,6 +445,7 @@ def run_pebble(config: PebbleConfig, out_dir: str | Path, verbose: int = 1) -> P
         out_dir: run folder (created).
         verbose: 0 silent, 1 where the results are, 2 also PEBBLE's rounds and SB3's tables.
     """
+    check_pebble_env(config)
     out = start_run_folder(out_dir, config)
     data = config.model_dump(mode="json")
     learners = ["pebble", "sac"] if config.sac_baseline else ["pebble"]
