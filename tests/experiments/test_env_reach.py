@@ -8,7 +8,7 @@ import pytest
 from oracles.errors import ConfigError
 from prefenvs.experiments.config import validate_config
 from prefenvs.experiments.mosaic import MosaicAblationConfig, run_mosaic_ablation
-from prefenvs.experiments.pebble import PebbleConfig, _make_env, run_pebble
+from prefenvs.experiments.pebble import PebbleConfig, _make_env, check_pebble_env, run_pebble
 
 TINY_PEBBLE = {
     "total_timesteps": 120, "eval_freq": 60, "eval_episodes": 1, "seeds": [0], "workers": 1,
@@ -31,8 +31,10 @@ def test_pebble_runs_a_multi_objective_box_env_on_the_weighted_reward(tmp_path):
 
 
 def test_pebble_refuses_discrete_actions_and_stray_weights_before_a_run(tmp_path):
-    with pytest.raises(ConfigError, match=r"'CartPole-v1' has action space Discrete\(2\).*Box"):
+    with pytest.raises(ConfigError, match=r"'CartPole-v1' has action space Discrete\(2\).*Box"
+                                          r".*use learner: prefppo"):
         run_pebble(PebbleConfig(env_id="CartPole-v1"), tmp_path / "a", verbose=0)
+    check_pebble_env(PebbleConfig(env_id="CartPole-v1", learner="prefppo"))  # PPO takes it
     with pytest.raises(ConfigError, match="'Pendulum-v1' has a scalar reward"):
         run_pebble(PebbleConfig(env_id="Pendulum-v1", reward_weights=[1.0]), tmp_path / "b",
                    verbose=0)
