@@ -1,8 +1,8 @@
 """People as teachers of an experiment: the labelling page or this terminal.
 
-One place for the configs' ``teacher: web|terminal`` (``option_session``) and
-``answered_by: web|terminal`` (``feedback_kinds``): both build their person here, so the page,
-the terminal prompts and the label store behave the same in every experiment kind.
+One place for the configs' ``teacher: web|terminal`` (``option_session``, ``validation_study``)
+and ``answered_by: web|terminal`` (``feedback_kinds``): all build their person here, so the
+page, the terminal prompts and the label store behave the same in every experiment kind.
 """
 
 from __future__ import annotations

@@ -311,9 +311,9 @@ def run_validation_study(config: ValidationStudyConfig, out_dir: Path, verbose: 
     else:
         with LabelStore(out / "labels.sqlite") as store:
             if config.teacher == "web":
-                from oracles.human.web import WebTeacher
+                from prefenvs.experiments.people import person_teacher
 
-                web = WebTeacher(store, serve=True, timeout=None, labeller=config.labeller)
+                web = person_teacher("web", store, labeller=config.labeller)
                 groups[f"{config.n_users} rankings per task at the labelling page"] = (
                     _ask_rankings(config, store, None, web))
                 web.close()
