@@ -119,9 +119,11 @@ class PrefPPO(PPO):
         unsup_n_epochs: PPO epochs per update during pre-training (default 50).
         knn_k: neighbour rank of the state entropy (default 5).
         segment_buffer_size: transitions kept for segments (default 100000).
-        reward_members, reward_hidden, reward_lr, reward_batch_size, reward_target_accuracy,
-        reward_update, reward_minibatches, reward_precision, share_true_reward, feedback_kind,
-        feedback_k, rating_classes, rating_sharpness: as :class:`agents.PEBBLE`'s.
+        reward_members: as :class:`agents.PEBBLE`'s, and so are ``reward_hidden``,
+            ``reward_lr``, ``reward_batch_size``, ``reward_target_accuracy``,
+            ``reward_update``, ``reward_minibatches``, ``reward_precision``,
+            ``share_true_reward``, ``feedback_kind``, ``feedback_k``, ``rating_classes`` and
+            ``rating_sharpness``.
         reward_max_epochs: most epochs per reward update (default 100, ``--re-update``).
         reset_critic: re-initialize the value function after pre-training (default True).
         **kwargs: passed to :class:`stable_baselines3.PPO`.

@@ -77,11 +77,16 @@ def _temporary_files_inside_pytest_tmp(tmp_path_factory: pytest.TempPathFactory)
     """
     tmp = tmp_path_factory.mktemp("tmp")
     sb3 = tmp_path_factory.mktemp("sb3-logs")
-    saved = {key: os.environ.get(key) for key in ("TMPDIR", "SB3_LOGDIR")}
+    # Ray's session folder holds AF_UNIX sockets, whose paths may not exceed 107 bytes: a short
+    # folder of its own in the system's temporary folder, removed at the end
+    ray = tempfile.mkdtemp(prefix="ray-")
+    saved = {key: os.environ.get(key) for key in ("TMPDIR", "SB3_LOGDIR", "RAY_TMPDIR")}
     saved_tempdir = tempfile.tempdir
     os.environ["TMPDIR"], os.environ["SB3_LOGDIR"] = str(tmp), str(sb3)
+    os.environ["RAY_TMPDIR"] = ray
     tempfile.tempdir = str(tmp)
     yield
+    shutil.rmtree(ray, ignore_errors=True)
     tempfile.tempdir = saved_tempdir
     for key, value in saved.items():
         if value is None:

@@ -24,7 +24,7 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepR
 __all__ = ["LearnedRewardVecEnv", "Observe", "flat_actions"]
 
 Observe = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, list], np.ndarray]
-"""(obs (n_envs, *obs_shape), actions as the env got them, next obs, true rewards (n_envs,),
+"""(obs (n_envs, ``*obs_shape``), actions as the env got them, next obs, true rewards (n_envs,),
 dones (n_envs,), infos) -> rewards the learner gets, shape (n_envs,)."""
 
 

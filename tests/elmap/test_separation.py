@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from prefenvs.elmap.front import pareto_front
+from prefenvs.elmap.keypoints import key_points
 from prefenvs.elmap.separation import (
     demo_extent,
     farthest_point_order,
@@ -47,7 +48,10 @@ def test_farthest_point_prefixes_are_separated_by_their_radius(rng):
 
 
 def test_thinned_front_keeps_min_sse_and_the_floor(small_demo, small_front):
-    front = pareto_front(small_demo, **small_front)
+    # start and end only: enough freedom for 3 points 0.02 apart (the paper's key points also
+    # pin the extrema of this small demo, where the floor is lowered: the next test)
+    front = pareto_front(small_demo, key_points=key_points(small_demo, extrema=False),
+                         **small_front)
     thin = thin_front(front, 0.02, min_points=3)
     assert 3 <= len(thin) < len(front)
     extent = demo_extent(small_demo)

@@ -52,7 +52,10 @@ def test_the_checker_is_still_on_for_scalar_envs_and_when_asked():
     assert [m for m in messages if FLOAT_WARNING in m]  # the warning this module keeps away
 
 
+SCALAR_REWARD_IDS = ("prefenvs/CupAndBall-v0", "prefenvs/CartPoleFixedHorizon-v0")
+
+
 @pytest.mark.parametrize("env_id", [i for i in prefenvs.envs.ENV_IDS
-                                    if i != "prefenvs/CupAndBall-v0"])
+                                    if i not in SCALAR_REWARD_IDS])
 def test_every_vector_reward_id_is_registered_without_the_passive_checker(env_id):
     assert gym.spec(env_id).disable_env_checker is True

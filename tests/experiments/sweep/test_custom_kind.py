@@ -58,13 +58,13 @@ def test_any_kind_and_a_crashing_worker(toy_kind, tmp_path):
         "base": {"experiment": "toy"},
         "conditions": [{"name": "one", "set": {"x": 1.0}}, {"name": "three", "set": {"x": 3.0}},
                        {"name": "boom", "set": {"crash": True}}],  # last: runs after the others
-        "seeds": {"keys": "seed", "values": [0, 1]},
+        "seeds": {"keys": "seed", "values": [0, 1, 2]},  # n = 3: the fewest a test is run at
         "report": {"tests": [{"metric": "toy/y", "factor": "condition", "test": "ttest",
                               "a": "one", "b": "three"}]},
     }))
     out = tmp_path / "out"
     result = run_sweep(path, out, workers=1, verbose=0)
-    assert result.n_runs == 6
+    assert result.n_runs == 9
     failed = result.failed
     assert failed and all(run_id.startswith("c2-boom/") for run_id in failed)
     assert "BrokenProcessPool" in result.records[failed[0]]["error"]
@@ -74,8 +74,9 @@ def test_any_kind_and_a_crashing_worker(toy_kind, tmp_path):
             assert record["metrics"] == {"toy/y": x * (record["seed"] + 1)}
     report = write_report(out)
     (test,) = report.tests
-    assert (test.n_a, test.n_b) == (2, 2)  # one: y = 1, 2; three: y = 3, 6
-    assert test.statistic == pytest.approx((1.5 - 4.5) / np.sqrt((0.5 + 4.5) / 2 * (1 / 2 + 1 / 2)))
+    assert (test.n_a, test.n_b) == (3, 3)  # one: y = 1, 2, 3; three: y = 3, 6, 9
+    # Student's t with the pooled variance: variances 1 and 9, pooled 5
+    assert test.statistic == pytest.approx((2.0 - 6.0) / np.sqrt(5.0 * (1 / 3 + 1 / 3)))
     curves = {c.condition: c for c in report.curves}
     assert set(curves) == {"one", "three"}  # the crashed condition has none
-    np.testing.assert_allclose(curves["three"].mean, 3.0 * np.arange(4) + 0.5)  # seeds 0, 1
+    np.testing.assert_allclose(curves["three"].mean, 3.0 * np.arange(4) + 1.0)  # seeds 0, 1, 2
