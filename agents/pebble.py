@@ -351,30 +351,7 @@ class PEBBLE(FastSAC):
         self.feedback_k = int(feedback_k)
         self.rating_classes = int(rating_classes)
         self.rating_sharpness = float(rating_sharpness)
-        self.kind_data = FeedbackData()
-        """Every labelled rating, choice and ranking so far (comparisons: :attr:`dataset`)."""
-        self.kind_feedback: dict[str, int] = dict.fromkeys(schedule, 0)
-        """Queries asked so far per kind."""
-        # progress, saved with the model
-        self.feedback = 0
-        """Queries asked so far (skipped ones included, as B-Pref counts)."""
-        self.labeled_feedback = 0
-        """Answers that were not skipped."""
-        self.rounds = 0
-        """Feedback rounds so far."""
-        self.reward_ready = False
-        """Whether pre-training is over and the buffer holds learned rewards."""
-        self.interact_count = 0
-        """Steps since the last feedback round."""
-        self.last_reward_update: TrainResult | None = None
-        """Outcome of the latest reward update."""
-        self.dataset = PreferenceDataset()
-        """Every labelled pair so far."""
-        self.state_entropy = StateEntropy(k=self.knn_k)
-        """Intrinsic reward of pre-training."""
-        self._last_intrinsic = float("nan")
-        self.reward_model: RewardEnsemble | None = None
-        """The reward ensemble (built in ``_setup_model``)."""
+        self._init_progress(schedule)
         super().__init__(
             policy,
             env,  # type: ignore[arg-type]
@@ -411,6 +388,33 @@ class PEBBLE(FastSAC):
                 "cannot read well; pass policy='CnnPolicy' or wrap the env to give feature "
                 "vectors"
             )
+
+    def _init_progress(self, schedule: Sequence[str]) -> None:
+        """The feedback progress, saved with the model (PrefPPO shares it)."""
+        self.kind_data = FeedbackData()
+        """Every labelled rating, choice and ranking so far (comparisons: :attr:`dataset`)."""
+        self.kind_feedback: dict[str, int] = dict.fromkeys(schedule, 0)
+        """Queries asked so far per kind."""
+        # progress, saved with the model
+        self.feedback = 0
+        """Queries asked so far (skipped ones included, as B-Pref counts)."""
+        self.labeled_feedback = 0
+        """Answers that were not skipped."""
+        self.rounds = 0
+        """Feedback rounds so far."""
+        self.reward_ready = False
+        """Whether pre-training is over and the buffer holds learned rewards."""
+        self.interact_count = 0
+        """Steps since the last feedback round."""
+        self.last_reward_update: TrainResult | None = None
+        """Outcome of the latest reward update."""
+        self.dataset = PreferenceDataset()
+        """Every labelled pair so far."""
+        self.state_entropy = StateEntropy(k=self.knn_k)
+        """Intrinsic reward of pre-training."""
+        self._last_intrinsic = float("nan")
+        self.reward_model: RewardEnsemble | None = None
+        """The reward ensemble (built in ``_setup_model``)."""
 
     def _setup_model(self) -> None:
         super()._setup_model()

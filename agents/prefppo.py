@@ -66,9 +66,7 @@ from stable_baselines3.common.save_util import load_from_pkl, save_to_pkl
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback
 from stable_baselines3.common.vec_env import VecEnv
 
-from agents.common.buffers import PreferenceDataset, TrueRewardReplayBuffer
-from agents.common.entropy import StateEntropy
-from agents.common.feedback_kinds import FeedbackData
+from agents.common.buffers import TrueRewardReplayBuffer
 from agents.common.learned_reward_env import LearnedRewardVecEnv, flat_actions
 from agents.common.query_selection import QUERY_SELECTORS
 from agents.common.reward_models import (
@@ -76,7 +74,6 @@ from agents.common.reward_models import (
     RATING_SHARPNESS,
     Precision,
     RewardEnsemble,
-    TrainResult,
 )
 from agents.pebble import (
     PEBBLE,
@@ -220,19 +217,7 @@ class PrefPPO(PPO):
         self.feedback_k = int(feedback_k)
         self.rating_classes = int(rating_classes)
         self.rating_sharpness = float(rating_sharpness)
-        # progress, saved with the model (the meanings of PEBBLE's attributes)
-        self.kind_data = FeedbackData()
-        self.kind_feedback: dict[str, int] = dict.fromkeys(schedule, 0)
-        self.feedback = 0
-        self.labeled_feedback = 0
-        self.rounds = 0
-        self.reward_ready = False
-        self.interact_count = 0
-        self.last_reward_update: TrainResult | None = None
-        self.dataset = PreferenceDataset()
-        self.state_entropy = StateEntropy(k=self.knn_k)
-        self._last_intrinsic = float("nan")
-        self.reward_model: RewardEnsemble | None = None
+        self._init_progress(schedule)  # PEBBLE's progress attributes, saved with the model
         self.replay_buffer: TrueRewardReplayBuffer | None = None
         """The segment buffer: recent transitions with true rewards apart (not PPO's)."""
         super().__init__(policy, env, _init_setup_model=False, **kwargs)  # type: ignore[arg-type]
@@ -244,6 +229,7 @@ class PrefPPO(PPO):
     # ----------------------------------------------------- PEBBLE's feedback rounds, shared
     # These read segments from ``self.replay_buffer`` (here the segment buffer), ask the
     # teacher, train the ensemble on every label and keep the counters, exactly as PEBBLE's.
+    _init_progress = PEBBLE._init_progress
     _feedback_round = PEBBLE._feedback_round
     _finish_round = PEBBLE._finish_round
     round_kind = PEBBLE.round_kind
