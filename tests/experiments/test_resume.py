@@ -230,19 +230,31 @@ def test_a_mosaic_run_resumes_from_its_answers_as_if_never_stopped(tmp_path, mon
 
 
 POOL = """
-import os, sys
+import sys, time
+from pathlib import Path
+
 from prefenvs.experiments.runs import map_runs
-print("started", file=sys.stderr, flush=True)
-map_runs(os.system, [(f"sleep 2 && touch {i}.done",) for i in range(6)], workers=2)
+
+
+def run(i):  # a run in the worker itself, as every runner's is
+    time.sleep(2)
+    Path(f"{i}.done").touch()
+
+
+if __name__ == "__main__":
+    print("started", file=sys.stderr, flush=True)
+    map_runs(run, [(i,) for i in range(6)], workers=2)
 """
 
 
 def test_ctrl_c_of_a_pool_starts_no_further_run(tmp_path):
-    proc = subprocess.Popen([sys.executable, "-c", POOL], cwd=tmp_path, stderr=subprocess.PIPE,
+    (tmp_path / "pool.py").write_text(POOL)
+    proc = subprocess.Popen([sys.executable, "pool.py"], cwd=tmp_path, stderr=subprocess.PIPE,
                             text=True, start_new_session=True)
     assert proc.stderr.readline().strip() == "started"
     time.sleep(1.0)  # two runs are under way, four wait
     os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C does
     proc.communicate(timeout=120)
     assert proc.returncode != 0  # KeyboardInterrupt
+    time.sleep(2.5)  # a run that had started after all would have finished by now
     assert sorted(p.name for p in tmp_path.glob("*.done")) == []  # no run went on or started
