@@ -94,7 +94,25 @@ IntrinsicInput = Literal["observation", "next_observation"]
 INTRINSIC_INPUTS: tuple[str, ...] = get_args(IntrinsicInput)
 """Accepted ``intrinsic_input`` values: B-Pref's (the observation) first."""
 
+RewardInputs = Literal["observation_action", "observation"]
+"""The type of the ``reward_inputs`` argument of PEBBLE and PrefPPO."""
+
+REWARD_INPUTS: tuple[str, ...] = get_args(RewardInputs)
+"""Accepted ``reward_inputs`` values: B-Pref's r(s, a) first."""
+
 SelfPEBBLE = TypeVar("SelfPEBBLE", bound="PEBBLE")
+
+
+def _check_reward_inputs(reward_inputs: str) -> None:
+    if reward_inputs not in REWARD_INPUTS:
+        raise ValueError(f"reward_inputs must be one of {REWARD_INPUTS}, got {reward_inputs!r}")
+
+
+def reward_input_columns(model: Any, obs_dim: int) -> int | None:
+    """The ensemble's ``input_columns`` for ``model.reward_inputs`` (models saved before the
+    setting existed read (s, a))."""
+    return obs_dim if getattr(model, "reward_inputs", "observation_action") == "observation" \
+        else None
 
 
 def _spaces_of(env: GymEnv | str | None) -> tuple[spaces.Space | None, spaces.Space | None]:
@@ -162,6 +180,10 @@ class PEBBLE(FastSAC):
         intrinsic_input: what the state entropy of pre-training is computed on:
             "observation" (default, B-Pref's ``compute_state_entropy(obs, ...)``) or
             "next_observation" (our earlier rule, a departure: the state the action reached).
+        reward_inputs: what the learned reward reads: "observation_action" (default, B-Pref's
+            r(s, a)) or "observation" (r(s), a departure; as imitation's reward nets with
+            ``use_action=False``): the members ignore the action columns of each row, so the
+            reward cannot prefer one action where the action does not matter.
         reward_members: ensemble size (default 3).
         reward_hidden: hidden layer widths of each member (default (256, 256, 256)).
         reward_lr: Adam learning rate of the ensemble (default 3e-4).
@@ -226,6 +248,7 @@ class PEBBLE(FastSAC):
         unsup_steps: int = 9000,
         knn_k: int = 5,
         intrinsic_input: IntrinsicInput = "observation",
+        reward_inputs: RewardInputs = "observation_action",
         reward_members: int = 3,
         reward_hidden: Sequence[int] = (256, 256, 256),
         reward_lr: float = 3e-4,
@@ -298,6 +321,7 @@ class PEBBLE(FastSAC):
         if intrinsic_input not in INTRINSIC_INPUTS:
             raise ValueError(
                 f"intrinsic_input must be one of {INTRINSIC_INPUTS}, got {intrinsic_input!r}")
+        _check_reward_inputs(reward_inputs)
         if reward_update not in REWARD_UPDATES:
             raise ValueError(
                 f"reward_update must be one of {REWARD_UPDATES}, got {reward_update!r}"
@@ -328,6 +352,7 @@ class PEBBLE(FastSAC):
         self.unsup_steps = int(unsup_steps)
         self.knn_k = int(knn_k)
         self.intrinsic_input = intrinsic_input
+        self.reward_inputs = reward_inputs
         self.reward_members = int(reward_members)
         self.reward_hidden = tuple(int(h) for h in reward_hidden)
         self.reward_lr = float(reward_lr)
@@ -429,6 +454,7 @@ class PEBBLE(FastSAC):
             precision=self.reward_precision,
             device=self.device,
             seed=self.seed,
+            input_columns=reward_input_columns(self, obs_dim),
         )
         self._attach_hooks()
         self._decide_true_reward_sharing()

@@ -52,6 +52,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Sequence
+from functools import partial
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -78,10 +79,13 @@ from agents.common.reward_models import (
 from agents.pebble import (
     PEBBLE,
     REWARD_UPDATES,
+    RewardInputs,
     RewardUpdate,
+    _check_reward_inputs,
     _check_teacher,
     _feedback_schedule,
     _spaces_of,
+    reward_input_columns,
 )
 from oracles.protocols import ComparisonTeacher
 
@@ -116,7 +120,8 @@ class PrefPPO(PPO):
         unsup_n_epochs: PPO epochs per update during pre-training (default 50).
         knn_k: neighbour rank of the state entropy (default 5).
         segment_buffer_size: transitions kept for segments (default 100000).
-        reward_members: as :class:`agents.PEBBLE`'s, and so are ``reward_hidden``,
+        reward_members: as :class:`agents.PEBBLE`'s, and so are ``reward_inputs``,
+            ``reward_hidden``,
             ``reward_lr``, ``reward_batch_size``, ``reward_target_accuracy``,
             ``reward_update``, ``reward_minibatches``, ``reward_precision``,
             ``share_true_reward``, ``feedback_kind``, ``feedback_k``, ``rating_classes`` and
@@ -147,6 +152,7 @@ class PrefPPO(PPO):
         unsup_n_epochs: int = 50,
         knn_k: int = 5,
         segment_buffer_size: int = 100_000,
+        reward_inputs: RewardInputs = "observation_action",
         reward_members: int = 3,
         reward_hidden: Sequence[int] = (256, 256, 256),
         reward_lr: float = 3e-4,
@@ -183,6 +189,7 @@ class PrefPPO(PPO):
         if int(feedback_k) < 2 or int(rating_classes) < 2 or not rating_sharpness > 0:
             raise ValueError(f"feedback_k and rating_classes must be >= 2 and rating_sharpness "
                              f"> 0, got {feedback_k}, {rating_classes} and {rating_sharpness}")
+        _check_reward_inputs(reward_inputs)
         for name, value, allowed in [("query_selection", query_selection, QUERY_SELECTORS),
                                      ("reward_precision", reward_precision, PRECISIONS),
                                      ("reward_update", reward_update, REWARD_UPDATES)]:
@@ -200,6 +207,7 @@ class PrefPPO(PPO):
             setattr(self, name, int(value))
         self.unsup_steps = int(unsup_steps)
         self.query_selection = query_selection
+        self.reward_inputs = reward_inputs
         self.reward_hidden = tuple(int(h) for h in reward_hidden)
         self.reward_lr = float(reward_lr)
         self.reward_target_accuracy = float(reward_target_accuracy)
@@ -269,10 +277,12 @@ class PrefPPO(PPO):
         super()._setup_model()
         self.feedback_schedule = tuple(self.feedback_schedule)  # SB3's load gives a list
         act_dim = spaces.flatdim(self.action_space)
+        obs_dim = spaces.flatdim(self.observation_space)
         self.reward_model = RewardEnsemble(
-            spaces.flatdim(self.observation_space) + act_dim, n_members=self.reward_members,
+            obs_dim + act_dim, n_members=self.reward_members,
             hidden_sizes=self.reward_hidden, lr=self.reward_lr, precision=self.reward_precision,
-            device=self.device, seed=self.seed)
+            device=self.device, seed=self.seed,
+            input_columns=reward_input_columns(self, obs_dim))
         self.replay_buffer = TrueRewardReplayBuffer(
             self.segment_buffer_size, self.observation_space,
             spaces.Box(-np.inf, np.inf, (act_dim,), np.float32), device="cpu",
@@ -385,16 +395,23 @@ class PrefPPO(PPO):
                 self.n_epochs = epochs
 
     def _reset_critic(self) -> None:
-        """Re-initialize the value network (B-Pref's ``reset_value``) and its Adam moments."""
-        value_parts = [self.policy.mlp_extractor.value_net, self.policy.value_net]
-        params = []
-        for part in value_parts:
-            for module in part.modules():
-                if isinstance(module, th.nn.Linear):
-                    module.reset_parameters()
-            params += list(part.parameters())
-        for p in params:
-            self.policy.optimizer.state.pop(p, None)
+        """Re-initialize the value network (B-Pref's ``reset_value``) and its Adam moments.
+
+        The layers are initialized as SB3's ``ActorCriticPolicy`` initialized them: orthogonal
+        with gain sqrt(2) (hidden) and 1 (value head) when ``ortho_init`` (SB3's default), else
+        PyTorch's default.
+        """
+        policy = self.policy
+        parts = [(policy.mlp_extractor.value_net, np.sqrt(2)), (policy.value_net, 1.0)]
+        for part, gain in parts:
+            if getattr(policy, "ortho_init", False):
+                part.apply(partial(policy.init_weights, gain=gain))
+            else:
+                for module in part.modules():
+                    if isinstance(module, th.nn.Linear):
+                        module.reset_parameters()
+            for p in part.parameters():
+                policy.optimizer.state.pop(p, None)
 
     # ------------------------------------------------------------------------------- logging
     def dump_logs(self, iteration: int = 0) -> None:

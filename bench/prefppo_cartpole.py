@@ -86,8 +86,9 @@ def run_one(learner: str, seed: int, args: argparse.Namespace) -> list[dict[str,
         model: Any = PPO("MlpPolicy", make_vec_env("CartPole-v1", n_envs=8, seed=seed),
                          **_ppo_kwargs(seed))
     else:
-        env = make_vec_env("prefenvs/CartPoleFixedHorizon-v0", n_envs=8, seed=seed)
+        env = make_vec_env(args.env, n_envs=8, seed=seed)
         model = PrefPPO("MlpPolicy", env, ScriptedTeacher("oracle", rng=seed),
+                        reward_inputs=args.reward_inputs,
                         max_feedback=args.labels, reward_batch=args.batch,
                         num_interact=args.interact, segment_len=25, unsup_steps=0,
                         reward_hidden=(64, 64, 64), reward_max_epochs=50, **_ppo_kwargs(seed))
@@ -233,6 +234,12 @@ def main() -> None:
     run.add_argument("--interact", type=int, default=4096)
     run.add_argument("--eval-every", type=int, default=5000)
     run.add_argument("--eval-episodes", type=int, default=5)
+    run.add_argument("--env", default="prefenvs/CartPoleAbsorbing-v0",
+                     help="PrefPPO's training env (the earlier one: "
+                          "prefenvs/CartPoleFixedHorizon-v0)")
+    run.add_argument("--reward-inputs", default="observation",
+                     choices=["observation", "observation_action"],
+                     help="what the learned reward reads (B-Pref's: observation_action)")
     run.add_argument("--out", default="bench/results/prefppo_cartpole.csv")
     sub.add_parser("power").add_argument("csv")
     table = sub.add_parser("summary")

@@ -1,11 +1,13 @@
 # PrefPPO on CartPole with the rational scripted teacher, beside PPO on the true reward: the
 # settings of bench/prefppo_cartpole.py (docs/prefppo.md). PrefPPO learns on CartPole-v1
-# without its termination signal (prefenvs/CartPoleFixedHorizon-v0: fixed-length segments
-# cannot see an episode's end), and both learners are evaluated on CartPole-v1 itself.
+# without its termination signal (prefenvs/CartPoleAbsorbing-v0: a fall leads to an absorbing
+# state rewarded 0, kept 25 steps and then truncated, so fixed-length segments see it and PPO
+# bootstraps it), with a reward of the observation alone (reward_inputs: observation, a
+# departure from B-Pref's r(s, a)); both learners are evaluated on CartPole-v1 itself.
 # PPO: rl-baselines3-zoo's CartPole-v1 hyperparameters with 64x64 networks.
 experiment: pebble
 learner: prefppo
-env_id: prefenvs/CartPoleFixedHorizon-v0
+env_id: prefenvs/CartPoleAbsorbing-v0
 eval_env_id: CartPole-v1
 total_timesteps: 50000
 seeds: [0, 1, 2]
@@ -20,6 +22,7 @@ pebble:
   query_selection: disagreement
   large_batch: 10
   unsup_steps: 0
+  reward_inputs: observation
   reward_hidden: [64, 64, 64]
   reward_max_epochs: 50
 ppo:

@@ -48,6 +48,7 @@ from agents.common.cpu_kernels import bfloat16_autocast_error
 
 __all__ = [
     "ExtraLoss",
+    "LeadingColumns",
     "FEEDBACK_KINDS",
     "FEEDBACK_LOSSES",
     "RATING_SHARPNESS",
@@ -424,6 +425,20 @@ class TrainResult:
     """Optimizer steps taken (minibatches, each over all members)."""
 
 
+class LeadingColumns(nn.Module):
+    """Keeps the first ``n`` entries of the last axis: (..., D) -> (..., n); no parameters."""
+
+    def __init__(self, n: int):
+        super().__init__()
+        self.n = int(n)
+
+    def forward(self, x: th.Tensor) -> th.Tensor:
+        return x[..., : self.n]
+
+    def extra_repr(self) -> str:
+        return f"n={self.n}"
+
+
 class RewardEnsemble:
     """Ensemble of reward MLPs trained on segment preferences.
 
@@ -442,9 +457,13 @@ class RewardEnsemble:
         device: torch device.
         seed: seeds the members' initial weights and the minibatch shuffling; None for torch's
             and numpy's global state.
+        input_columns: read only the first ``input_columns`` entries of each row (rows still
+            have width ``input_dim``); e.g. ``obs_dim`` for a reward of the observation alone
+            when rows are (observation, action). None (default) reads the whole row.
 
     Raises:
-        ValueError: for a non-positive ``input_dim`` or ``n_members``.
+        ValueError: for a non-positive ``input_dim`` or ``n_members``, or ``input_columns``
+            outside 1..input_dim.
     """
 
     def __init__(
@@ -458,15 +477,21 @@ class RewardEnsemble:
         precision: Precision = "auto",
         device: th.device | str = "cpu",
         seed: int | None = None,
+        input_columns: int | None = None,
     ):
         if int(input_dim) < 1:
             raise ValueError(f"input_dim must be >= 1, got {input_dim}")
+        if input_columns is not None and not 1 <= int(input_columns) <= int(input_dim):
+            raise ValueError(f"input_columns must be None or in 1..input_dim={input_dim}, got "
+                             f"{input_columns}")
         if int(n_members) < 1:
             raise ValueError(f"n_members must be >= 1, got {n_members}")
         if lr <= 0:
             raise ValueError(f"lr must be > 0, got {lr}")
         self.input_dim = int(input_dim)
         """Width D of an input row."""
+        self.input_columns = None if input_columns is None else int(input_columns)
+        """How many leading entries of a row the members read (None: all D)."""
         self.n_members = int(n_members)
         """Ensemble size M."""
         self.hidden_sizes = tuple(int(h) for h in hidden_sizes)
@@ -487,10 +512,12 @@ class RewardEnsemble:
         self.rng = np.random.default_rng(seed)
         """Shuffles minibatches."""
         members = []
+        read = self.input_dim if self.input_columns is None else self.input_columns
         for _ in range(self.n_members):
             net = nn.Sequential(
+                *([] if self.input_columns is None else [LeadingColumns(read)]),
                 *create_mlp(
-                    self.input_dim,
+                    read,
                     1,
                     list(self.hidden_sizes),
                     activation,
@@ -887,6 +914,7 @@ class RewardEnsemble:
             "output_tanh": self.output_tanh,
             "lr": self.lr,
             "precision": self.precision,
+            "input_columns": self.input_columns,
         }
 
     def save(self, path: str | os.PathLike[str]) -> None:
@@ -917,7 +945,9 @@ class RewardEnsemble:
     def __repr__(self) -> str:
         return (
             f"RewardEnsemble(input_dim={self.input_dim}, n_members={self.n_members}, "
-            f"hidden_sizes={self.hidden_sizes})"
+            f"hidden_sizes={self.hidden_sizes}"
+            + ("" if self.input_columns is None else f", input_columns={self.input_columns}")
+            + ")"
         )
 
 

@@ -25,6 +25,12 @@ def _register(env_id: str, entry_point: str, **kwargs) -> None:
 
 # Registrations: one _register call per id (keep this list sorted by id).
 _register(
+    "prefenvs/CartPoleAbsorbing-v0",
+    entry_point="prefenvs.envs.fixed_horizon:FixedHorizonCartPole",
+    max_episode_steps=500,
+    kwargs={"absorbing_steps": 25},
+)
+_register(
     "prefenvs/CartPoleFixedHorizon-v0",
     entry_point="prefenvs.envs.fixed_horizon:FixedHorizonCartPole",
     max_episode_steps=500,

@@ -12,6 +12,7 @@ CartPole-v1 return; learners trained here are evaluated on CartPole-v1 itself.
 
 from __future__ import annotations
 
+import numbers
 from typing import Any
 
 import gymnasium as gym
@@ -36,11 +37,26 @@ class FixedHorizonCartPole(gym.Wrapper):
 
     Args:
         render_mode: as :class:`gymnasium.envs.classic_control.cartpole.CartPoleEnv`.
+        absorbing_steps: None (default) keeps the absorbing state until the horizon; an int
+            ``k >= 1`` truncates the episode (``truncated=True``, never ``terminated``) after
+            ``k`` steps in the absorbing state, so a falling policy does not spend most of
+            its 500 steps where no action matters. Learners that bootstrap truncated episodes
+            (SB3 does, from ``terminal_observation``) then value the absorbing state as if it
+            lasted for ever, so the task is unchanged; see :data:`ABSORBING_STEPS`.
+
+    Raises:
+        ValueError: if ``absorbing_steps`` is not None or an int >= 1.
     """
 
-    def __init__(self, render_mode: str | None = None):
+    def __init__(self, render_mode: str | None = None, absorbing_steps: int | None = None):
+        if absorbing_steps is not None and (isinstance(absorbing_steps, bool) or not isinstance(
+                absorbing_steps, numbers.Integral) or absorbing_steps < 1):
+            raise ValueError(f"absorbing_steps must be None or an int >= 1, got "
+                             f"{absorbing_steps!r}")
         super().__init__(CartPoleEnv(render_mode=render_mode))
         self.base: CartPoleEnv = self.env.unwrapped  # type: ignore[assignment]
+        self.absorbing_steps = None if absorbing_steps is None else int(absorbing_steps)
+        self._absorbed = 0
 
     def _inside(self, obs: np.ndarray) -> bool:
         x, _, theta, _ = (float(v) for v in obs)
@@ -51,6 +67,7 @@ class FixedHorizonCartPole(gym.Wrapper):
         obs, info = self.env.reset(**kwargs)
         self._was_inside = self._inside(obs)
         self._frozen = np.array(obs, copy=True)
+        self._absorbed = 0
         return obs, info
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
@@ -60,7 +77,9 @@ class FixedHorizonCartPole(gym.Wrapper):
         bounds and every step is rewarded 0.
         """
         if not self._was_inside:
-            return self._frozen.copy(), 0.0, False, False, {}
+            self._absorbed += 1
+            cut = self.absorbing_steps is not None and self._absorbed >= self.absorbing_steps
+            return self._frozen.copy(), 0.0, False, cut, {}
         obs, _, _, truncated, info = self.env.step(action)
         self.base.steps_beyond_terminated = None  # no "step after termination" warning
         self._was_inside = self._inside(obs)

@@ -88,6 +88,9 @@ class PebbleSettings(StrictModel):
     knn_k: int = Field(5, ge=1)
     intrinsic_input: Literal["observation", "next_observation"] = "observation"
     """State entropy on the observation (B-Pref's) or on the next one (a departure)."""
+    reward_inputs: Literal["observation_action", "observation"] = "observation_action"
+    """What the learned reward reads: B-Pref's (s, a), or the observation alone (a departure;
+    ``agents.PEBBLE``'s ``reward_inputs``)."""
     reward_members: int = Field(3, ge=1)
     reward_hidden: list[int] = [256, 256, 256]
     reward_lr: float = Field(3e-4, gt=0)
@@ -182,7 +185,7 @@ class PebbleConfig(StrictModel):
     the same PPO on the true reward)."""
     eval_env_id: str | None = None
     """The gymnasium id evaluations (and the true-reward baseline) run on; None: ``env_id``
-    (e.g. learn on ``prefenvs/CartPoleFixedHorizon-v0``, evaluate on ``CartPole-v1``)."""
+    (e.g. learn on ``prefenvs/CartPoleAbsorbing-v0``, evaluate on ``CartPole-v1``)."""
     ppo: PpoSettings = PpoSettings()
     env_id: str = "Pendulum-v1"
     """A gymnasium id (``prefenvs/...`` ids are registered by importing prefenvs)."""

@@ -52,7 +52,8 @@ def test_the_checker_is_still_on_for_scalar_envs_and_when_asked():
     assert [m for m in messages if FLOAT_WARNING in m]  # the warning this module keeps away
 
 
-SCALAR_REWARD_IDS = ("prefenvs/CupAndBall-v0", "prefenvs/CartPoleFixedHorizon-v0")
+SCALAR_REWARD_IDS = ("prefenvs/CupAndBall-v0", "prefenvs/CartPoleAbsorbing-v0",
+                     "prefenvs/CartPoleFixedHorizon-v0")
 
 
 @pytest.mark.parametrize("env_id", [i for i in prefenvs.envs.ENV_IDS

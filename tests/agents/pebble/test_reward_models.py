@@ -202,3 +202,27 @@ def test_small_inputs_take_the_stacked_pass_and_follow_weight_changes(rng):
     with torch.no_grad():
         want = clone.forward(torch.as_tensor(x)).numpy()
     np.testing.assert_allclose(clone.predict(x, members=True), want, rtol=1e-5, atol=1e-7)
+
+
+def test_input_columns_make_a_reward_of_the_leading_columns_alone(rng, tmp_path):
+    """An ensemble reading 3 of 5 columns is the 3-column ensemble of the same seed, on the
+    small (stacked) and the large (per-member) prediction paths, and after training."""
+    rows = rng.normal(size=(3000, 5)).astype(np.float32)
+    masked = RewardEnsemble(5, hidden_sizes=(8, 8), seed=3, input_columns=3)
+    plain = RewardEnsemble(3, hidden_sizes=(8, 8), seed=3)
+    for n in (4, 3000):  # the stacked pass for a few rows, the chunked one for many
+        np.testing.assert_allclose(masked.predict(rows[:n]), plain.predict(rows[:n, :3]),
+                                   rtol=1e-6, atol=1e-6)
+    changed = rows.copy()
+    changed[:, 3:] = rng.normal(size=(3000, 2))
+    seg = rows[:600].reshape(60, 10, 5)
+    mu = rng.integers(0, 2, size=30).astype(np.float32)
+    masked.train(seg[:30], seg[30:], mu, max_epochs=2)
+    np.testing.assert_array_equal(masked.predict(rows), masked.predict(changed))
+    masked.save(tmp_path / "r.pt")
+    again = RewardEnsemble.load(tmp_path / "r.pt")
+    assert again.input_columns == 3 and "input_columns=3" in repr(again)
+    np.testing.assert_array_equal(again.predict(rows), masked.predict(rows))
+    for bad in (0, 6):
+        with pytest.raises(ValueError, match="input_columns"):
+            RewardEnsemble(5, input_columns=bad)

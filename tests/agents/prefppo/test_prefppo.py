@@ -5,6 +5,7 @@ import collections
 import gymnasium as gym
 import numpy as np
 import pytest
+import torch as th
 from stable_baselines3.common.env_util import make_vec_env
 
 from agents import PrefPPO
@@ -96,6 +97,47 @@ def test_bad_settings_are_refused_early():
         _model(max_feedback=2)
     with pytest.raises(TypeError, match="teacher must"):
         PrefPPO("MlpPolicy", "CartPole-v1", None)
+    with pytest.raises(ValueError, match="reward_inputs must be one of"):
+        _model(reward_inputs="action")
+
+
+def test_an_observation_reward_ignores_the_action_and_survives_save_and_load(tmp_path):
+    model = _model(reward_inputs="observation")
+    model.learn(160)
+    assert model.reward_ready
+    obs = np.random.default_rng(0).normal(size=(50, 4)).astype(np.float32)
+    left = np.concatenate([obs, np.tile([1.0, 0.0], (50, 1))], axis=1).astype(np.float32)
+    right = np.concatenate([obs, np.tile([0.0, 1.0], (50, 1))], axis=1).astype(np.float32)
+    np.testing.assert_array_equal(model.reward_model.predict(left),
+                                  model.reward_model.predict(right))
+    model.save(tmp_path / "m")
+    loaded = PrefPPO.load(tmp_path / "m", teacher=ScriptedTeacher("oracle", rng=0))
+    assert loaded.reward_inputs == "observation"
+    np.testing.assert_array_equal(loaded.reward_model.predict(left),
+                                  model.reward_model.predict(left))
+    # B-Pref's default reads the action too
+    sa = _model().reward_model
+    assert not np.array_equal(sa.predict(left), sa.predict(right))
+
+
+def test_the_value_reset_initializes_as_sb3_and_leaves_the_policy():
+    model = _model(policy_kwargs={"net_arch": [16, 16]})
+    model.learn(160)
+    policy = model.policy
+    actor_before = [p.detach().clone() for p in policy.mlp_extractor.policy_net.parameters()]
+    model._reset_critic()
+    for layer in [m for m in policy.mlp_extractor.value_net if isinstance(m, th.nn.Linear)]:
+        w = layer.weight.detach()  # orthogonal, gain sqrt(2): the smaller Gram matrix is 2 I
+        gram = w @ w.T if w.shape[0] <= w.shape[1] else w.T @ w
+        np.testing.assert_allclose(gram.numpy(), 2 * np.eye(gram.shape[0]), atol=1e-5)
+        assert not layer.bias.detach().any()
+    head = policy.value_net.weight.detach()
+    np.testing.assert_allclose(float(head @ head.T), 1.0, rtol=1e-5)
+    for p in [*policy.mlp_extractor.value_net.parameters(), *policy.value_net.parameters()]:
+        assert p not in policy.optimizer.state  # fresh Adam moments
+    for before, after in zip(actor_before, policy.mlp_extractor.policy_net.parameters(),
+                             strict=True):
+        assert th.equal(before, after.detach())
 
 
 def test_a_discrete_segment_round_trips_through_the_store_and_the_page(tmp_path):
