@@ -150,20 +150,86 @@ PAPER_CUP = {
 """The paper's results (Hindemith et al.), absolute vs preference, by study and metric."""
 
 
+def _condition_values(rows: list[dict], condition: str, key: str, budget: int) -> np.ndarray:
+    """One metric of one condition's runs; a run without a hit has its first hit at the budget."""
+    return np.asarray([budget if r[key] is None else r[key] for r in rows
+                       if r["condition"] == condition], dtype=float)
+
+
+def _ci(values: np.ndarray) -> str:
+    """``"[low, high]"``: the Student-t 95 % CI of the mean (:func:`mean_ci`)."""
+    from prefenvs.experiments.stats import mean_ci
+
+    mean, half = (float(v) for v in mean_ci(values))
+    return f"[{mean - half:.3g}, {mean + half:.3g}]"
+
+
 def cup_vs_paper() -> str:
     """The studies' absolute-vs-preference results beside the paper's."""
     from prefenvs.experiments.cup_study import summarize_study
 
     lines = ["| study, metric | paper: absolute vs preference | here: absolute vs preference "
-             "(mean (SD), rank-sum p) | runs per condition |", "|---|---|---|---|"]
+             "(mean (SD), rank-sum p) | here: 95 % CIs of the means | runs per condition |",
+             "|---|---|---|---|---|"]
     for (folder, key), paper in PAPER_CUP.items():
         rows, names, config = _study_rows(folder)
         s = summarize_study(rows, names, config["max_rollouts"])
         (ma, sa), (mb, sb) = (s["conditions"][n][key] for n in names)
         p = s["tests"][key][2]
+        cis = [_ci(_condition_values(rows, n, key, config["max_rollouts"])) for n in names]
         title = "Study 2" if folder == "cup_study2" else "Study 1"
         lines.append(f"| {title}, {key.replace('_', ' ')} | {paper} | {ma:.3g} ({sa:.2g}) vs "
-                     f"{mb:.3g} ({sb:.2g}), p = {p:.2g} | {s['conditions'][names[0]]['runs']} |")
+                     f"{mb:.3g} ({sb:.2g}), p = {p:.2g} | {cis[0]} vs {cis[1]} | "
+                     f"{s['conditions'][names[0]]['runs']} |")
+    return "\n".join(lines)
+
+
+PAPER_TEACHERS = {
+    ("absolute", "hit_ratio"): ".25 vs .18", ("preference", "hit_ratio"): ".19 vs .30",
+    ("absolute", "first_hit"): "24.07 vs 36", ("preference", "first_hit"): "27.9 vs 18.93",
+}
+"""The paper's means per learner, Study 2 (camera) vs Study 1 (people); it tests no difference."""
+
+
+def cup_teachers() -> str:
+    """Per learner, the camera's teaching (Study 2) against the human-like teachers' (Study 1)."""
+    from prefenvs.experiments.stats import rank_sum_test
+
+    (rows2, names2, config2), (rows1, names1, config1) = (_study_rows(f) for f in
+                                                          ("cup_study2", "cup_study1"))
+    lines = ["| learner, metric | paper: camera vs people | here: camera vs human-like "
+             "teachers (mean, 95 % CI) | rank-sum p | runs per study |", "|---|---|---|---|---|"]
+    for (condition, key), paper in PAPER_TEACHERS.items():
+        v2 = _condition_values(rows2, condition, key, config2["max_rollouts"])
+        v1 = _condition_values(rows1, condition, key, config1["max_rollouts"])
+        p = rank_sum_test(v2, v1)[2]
+        learner = "PIBB" if condition == names2[0] else "random optimization"
+        lines.append(f"| {learner}, {key.replace('_', ' ')} | {paper} | {v2.mean():.3g} "
+                     f"{_ci(v2)} vs {v1.mean():.3g} {_ci(v1)} | {p:.2g} | {v2.size}, "
+                     f"{v1.size} |")
+    return "\n".join(lines)
+
+
+def teacher_agreement() -> str:
+    """Each study's ``teacher_agreement.csv`` (:mod:`prefenvs.experiments.cup_teachers`)."""
+    lines = ["| study | condition (teacher) | answers | hit beside a miss: hit preferred | two "
+             "misses: lower cost preferred (equal) | ratings vs cost: median Kendall tau | "
+             "ratings tied in a batch | batches with a hit: a hit rated highest |",
+             "|---|---|---|---|---|---|---|---|"]
+    for folder in ("cup_study2", "cup_study2_stars", "cup_study1"):
+        _, _, config = _study_rows(folder)
+        teachers = {c["name"]: c["teacher"]["name"] for c in config["conditions"]}
+        for r in read_csv(RESULTS / folder / "teacher_agreement.csv"):
+
+            def cell(key: str, r=r) -> str:
+                return "-" if np.isnan(_num(r[key])) else f"{_num(r[key]):.2f}"
+
+            misses = ("-" if r["kind"] != "comparison" else
+                      f"{cell('lower_cost_preferred')} ({cell('equal_of_misses')})")
+            lines.append(f"| {folder} | {r['condition']} ({teachers[r['condition']]}) | "
+                         f"{r['queries']} | {cell('hit_preferred')} | {misses} | "
+                         f"{cell('median_kendall_tau')} | {cell('tie_share')} | "
+                         f"{cell('hit_rated_top')} |")
     return "\n".join(lines)
 
 
@@ -189,6 +255,8 @@ TABLES: dict[str, Callable[[], str]] = {
     "cup-study1": study("cup_study1"),
     "cup-sensitivity": sensitivity,
     "cup-vs-paper": cup_vs_paper,
+    "cup-teachers": cup_teachers,
+    "cup-teacher-agreement": teacher_agreement,
 }
 """Table name in the page -> its renderer."""
 

@@ -1,6 +1,6 @@
 experiment: cup_and_ball_study
 title: 'Cup-and-ball Study 2: camera costs'
-runs: 12
+runs: 30
 seed: 0
 max_rollouts: 80
 allow_more_rollouts: false
