@@ -12,7 +12,9 @@ cores and write into the run folder:
   ``scipy.stats.mannwhitneyu``), ``boxplots.png`` (like the paper's Figures 5 and 7) and
   ``learning_curves.png``;
 - ``runs/<condition>_<i>/labels.sqlite``: every rating or comparison of that run, written by
-  :class:`oracles.RecordingTeacher` before the learner saw it.
+  :class:`oracles.RecordingTeacher` before the learner saw it;
+- ``teacher_agreement.csv``: what the answers carried of the camera's ordering, per condition
+  (:mod:`prefenvs.experiments.cup_teachers`, read from those stores).
 
 A run that never hits counts its first hit as the budget (80) in the table (censored); the
 number of such runs is given beside it.
@@ -46,6 +48,8 @@ from oracles.labels.store import LabelStore
 from oracles.protocols import METHODS
 from oracles.simulated.cup_and_ball import TEACHERS, make_teacher
 from prefenvs.experiments.config import MAX_SEED, Seed, StrictModel
+from prefenvs.experiments.cup_teachers import COLUMNS as AGREEMENT_COLUMNS
+from prefenvs.experiments.cup_teachers import teacher_agreement
 from prefenvs.experiments.plotting import integer_ticks
 from prefenvs.experiments.registry import register_experiment
 from prefenvs.experiments.runs import (
@@ -372,6 +376,7 @@ def run_cup_study(config: CupStudyConfig, out_dir: str | Path, verbose: int = 0)
          "hit": int(h)}
         for r in rows for i, (c, h) in enumerate(zip(r["costs"], r["hit_series"], strict=True))
     ))
+    write_csv(out / "teacher_agreement.csv", teacher_agreement(out), AGREEMENT_COLUMNS)
     summary = summarize_study(rows, names, config.max_rollouts)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)

@@ -120,8 +120,13 @@ def test_small_study_writes_the_run_folder(tmp_path):
     cfg = _write(tmp_path, runs=2, max_rollouts=12, workers=1)
     out = run_experiment(cfg, tmp_path / "out", verbose=0)
     for name in ("config.yaml", "metrics.csv", "rollouts.csv", "summary.md", "boxplots.png",
-                 "learning_curves.png"):
+                 "learning_curves.png", "teacher_agreement.csv"):
         assert (out / name).is_file(), name
+    agreement = {r["condition"]: r for r in csv.DictReader(open(out / "teacher_agreement.csv"))}
+    # Study 2's comparer is the camera: it prefers the lower cost of two misses every time
+    assert agreement["preference"]["kind"] == "comparison"
+    assert float(agreement["preference"]["lower_cost_preferred"]) == 1.0
+    assert agreement["absolute"]["kind"] == "rating" and agreement["absolute"]["runs"] == "2"
     rows = list(csv.DictReader(open(out / "metrics.csv")))
     assert len(rows) == 4
     for r in rows:
