@@ -1,13 +1,13 @@
 experiment: cup_and_ball_sensitivity
 title: 'Cup-and-ball Study 1: sensitivity to the rater models'
-runs: 6
+runs: 30
 seed: 1000
 max_rollouts: 80
 allow_more_rollouts: false
 stop_hits: 5
 sigma0: null
 decay_on: null
-workers: 2
+workers: 1
 times:
   rollout: 10.0
   rating: 4.0
