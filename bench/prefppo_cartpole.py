@@ -1,31 +1,36 @@
 #!/usr/bin/env python
 """PrefPPO against PPO on the true reward, CartPole-v1, same PPO, same env steps, several seeds.
 
-    python bench/prefppo_cartpole.py run --seeds 0 1 2 --out bench/results/prefppo_cartpole.csv
+    python bench/prefppo_cartpole.py run --out bench/results/prefppo_cartpole.csv
     python bench/prefppo_cartpole.py summary bench/results/prefppo_cartpole.csv \
         bench/results/prefppo_cartpole_summary.csv
     python bench/prefppo_cartpole.py figure bench/results/prefppo_cartpole.csv \
         docs/images/prefppo_cartpole.png
     python bench/prefppo_cartpole.py power bench/results/prefppo_cartpole.csv
-    python tools/doc_tables.py  # docs/prefppo.md's table from the summary CSV
+    python bench/prefppo_cartpole.py ablation NAME=CSV:LEARNER ... --at 50000 --out X.csv
+    python tools/doc_tables.py  # docs/prefppo.md's tables from the summary CSVs
 
 Both learners run the same PPO (rl-baselines3-zoo's CartPole-v1 hyperparameters: 8 envs,
 ``n_steps=32``, ``batch_size=256``, ``gae_lambda=0.8``, ``gamma=0.98``, ``n_epochs=20``,
 ``ent_coef=0``, learning rate 1e-3 and clip range 0.2, both decayed linearly; 64x64 networks)
-for ``--steps`` env steps:
+for ``--steps`` env steps (default 100000), seeds 0-4 by default:
 
-- PPO trains on CartPole-v1 and its true reward;
-- PrefPPO trains on ``prefenvs/CartPoleFixedHorizon-v0`` (CartPole-v1 without its termination
-  signal, which fixed-length segments cannot see; see :mod:`prefenvs.envs.fixed_horizon`) with
-  the rational scripted teacher (``ScriptedTeacher("oracle")``) comparing 25-step segments, at
-  most ``--labels`` queries, ``--batch`` per round every ``--interact`` steps, no pre-training.
+- ``ppo`` trains on CartPole-v1 and its true reward;
+- ``prefppo`` trains on ``--env`` (default ``prefenvs/CartPoleAbsorbing-v0``: CartPole-v1
+  without its termination signal, which fixed-length segments cannot see, the fall an
+  absorbing state; see :mod:`prefenvs.envs.fixed_horizon`) with the rational scripted teacher
+  (``ScriptedTeacher("oracle")``) comparing 25-step segments, a reward of ``--reward-inputs``
+  (default the observation), at most ``--labels`` queries (200), ``--batch`` (20) per round
+  every ``--interact`` (8192) steps, no pre-training;
+- ``ppo_env`` trains SB3's PPO on the true reward of ``--env`` (the control that tells an
+  env that PPO cannot learn from one whose learned reward is at fault).
 
 Every ``--eval-every`` steps each policy plays ``--eval-episodes`` deterministic episodes of
 CartPole-v1 itself (seeded apart from training); the CSV holds one row per (learner, seed,
 evaluation). ``summary`` writes, per learner, the final evaluation's mean over seeds with a
 95% t interval and its ratio to PPO's (the CSV of the docs table). ``power`` gives the seeds
-a one-sided test of "PrefPPO >= 90% of
-PPO" needs at the pilot's variance.
+a one-sided test of "PrefPPO >= 90% of PPO" needs at the pilot's variance. ``ablation`` puts
+runs of several settings side by side at one env step.
 """
 
 from __future__ import annotations
@@ -40,7 +45,8 @@ from typing import Any
 import numpy as np
 
 FIELDS = ["learner", "seed", "timestep", "labels", "eval_return", "seconds"]
-LEARNERS = {"ppo": "PPO (true reward)", "prefppo": "PrefPPO (scripted teacher)"}
+LEARNERS = {"ppo": "PPO (true reward)", "prefppo": "PrefPPO (scripted teacher)",
+            "ppo_env": "PPO (true reward of PrefPPO's env)"}
 
 
 def _ppo_kwargs(seed: int) -> dict[str, Any]:
@@ -82,8 +88,9 @@ def run_one(learner: str, seed: int, args: argparse.Namespace) -> list[dict[str,
                              "seconds": round(time.perf_counter() - start, 1)})
             return True
 
-    if learner == "ppo":
-        model: Any = PPO("MlpPolicy", make_vec_env("CartPole-v1", n_envs=8, seed=seed),
+    if learner in ("ppo", "ppo_env"):
+        env_id = "CartPole-v1" if learner == "ppo" else args.env
+        model: Any = PPO("MlpPolicy", make_vec_env(env_id, n_envs=8, seed=seed),
                          **_ppo_kwargs(seed))
     else:
         env = make_vec_env(args.env, n_envs=8, seed=seed)
@@ -193,6 +200,38 @@ def power(path: str, alpha: float = 0.05, target: float = 0.8) -> str:
             f"margin over 90% {effect:.1f}; {verdict}.")
 
 
+ABLATION_FIELDS = ["variant", "seeds", "env_steps", "labels", "return_mean", "return_ci95",
+                   "reached_450"]
+
+
+def ablation_rows(variants: list[str], at: int) -> list[dict[str, Any]]:
+    """One row per ``"NAME=CSV:LEARNER"``: the evaluation at env step ``at`` (the last one at or
+    before it) over the seeds, mean with 95% t half-width, and how many seeds were >= 450."""
+    rows = []
+    for spec in variants:
+        name, _, rest = spec.partition("=")
+        path, _, learner = rest.rpartition(":")
+        with open(path) as f:
+            mine = [r for r in csv.DictReader(f) if r["learner"] == learner
+                    and int(r["timestep"]) <= at]
+        if not mine:
+            raise ValueError(f"{path} has no {learner!r} evaluation at or before step {at}")
+        last: dict[int, dict[str, str]] = {}
+        for r in mine:
+            seed = int(r["seed"])
+            if seed not in last or int(r["timestep"]) >= int(last[seed]["timestep"]):
+                last[seed] = r
+        values = [float(r["eval_return"]) for r in last.values()]
+        mean, half = _ci(values)
+        rows.append({"variant": name, "seeds": len(values),
+                     "env_steps": max(int(r["timestep"]) for r in last.values()),
+                     "labels": max(int(float(r["labels"])) for r in last.values()),
+                     "return_mean": round(mean, 1),
+                     "return_ci95": round(half, 1) if len(values) >= 3 else "n < 3",
+                     "reached_450": f"{sum(v >= 450 for v in values)}/{len(values)}"})
+    return rows
+
+
 def figure(path: str, image: str) -> None:
     """Learning curves: CartPole-v1 return against env steps, mean and seeds per learner."""
     import matplotlib
@@ -226,13 +265,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     sub = parser.add_subparsers(dest="cmd", required=True)
     run = sub.add_parser("run")
-    run.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    run.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
     run.add_argument("--learners", nargs="+", default=list(LEARNERS), choices=list(LEARNERS))
-    run.add_argument("--steps", type=int, default=50_000)
+    run.add_argument("--steps", type=int, default=100_000)
     run.add_argument("--labels", type=int, default=200)
     run.add_argument("--batch", type=int, default=20)
-    run.add_argument("--interact", type=int, default=4096)
-    run.add_argument("--eval-every", type=int, default=5000)
+    run.add_argument("--interact", type=int, default=8192)
+    run.add_argument("--eval-every", type=int, default=10_000)
     run.add_argument("--eval-episodes", type=int, default=5)
     run.add_argument("--env", default="prefenvs/CartPoleAbsorbing-v0",
                      help="PrefPPO's training env (the earlier one: "
@@ -242,6 +281,10 @@ def main() -> None:
                      help="what the learned reward reads (B-Pref's: observation_action)")
     run.add_argument("--out", default="bench/results/prefppo_cartpole.csv")
     sub.add_parser("power").add_argument("csv")
+    abl = sub.add_parser("ablation", help="one row per variant NAME=CSV:LEARNER at --at steps")
+    abl.add_argument("variants", nargs="+")
+    abl.add_argument("--at", type=int, required=True)
+    abl.add_argument("--out", required=True)
     table = sub.add_parser("summary")
     table.add_argument("csv")
     table.add_argument("out")
@@ -253,6 +296,11 @@ def main() -> None:
         cmd_run(args)
     elif args.cmd == "summary":
         write_summary(args.csv, args.out)
+    elif args.cmd == "ablation":
+        with open(args.out, "w", newline="") as f:
+            writer = csv.DictWriter(f, ABLATION_FIELDS)
+            writer.writeheader()
+            writer.writerows(ablation_rows(args.variants, args.at))
     elif args.cmd == "power":
         print(power(args.csv))
     else:

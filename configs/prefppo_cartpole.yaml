@@ -9,15 +9,15 @@ experiment: pebble
 learner: prefppo
 env_id: prefenvs/CartPoleAbsorbing-v0
 eval_env_id: CartPole-v1
-total_timesteps: 50000
-seeds: [0, 1, 2]
+total_timesteps: 100000
+seeds: [0, 1, 2, 3, 4]
 sac_baseline: true  # with learner prefppo: the same PPO on CartPole-v1's true reward
 teacher:
   preset: oracle
 pebble:
   max_feedback: 200
   reward_batch: 20
-  num_interact: 4096
+  num_interact: 8192
   segment_len: 25
   query_selection: disagreement
   large_batch: 10
