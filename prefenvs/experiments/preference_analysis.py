@@ -80,6 +80,9 @@ class Selections:
     orders: dict[str, list[str]] = field(default_factory=dict)
     """user -> the tasks in the order the user did them; a user missing here did them in the
     order of their first entry in ``points``."""
+    fronts: dict[str, np.ndarray] = field(default_factory=dict)
+    """task -> the preference coordinates (m, 3) of the options its sessions offered (its
+    thinned Pareto front), where known (simulated sessions)."""
 
     def order(self, user: str) -> list[str]:
         """The tasks ``user`` did, in the order done."""
@@ -332,8 +335,21 @@ class PreferenceAnalysisConfig(StrictModel):
         AnalysisPopulation(name="none", task_shift=[0.0, 0.0, 0.0])]
     labels: str | None = None
     """A label store of recorded option sessions: analyse it instead of simulating."""
+    paper_tasks: list[Literal["pick & place", "pushing", "erasing"] | None] = [
+        "pick & place", "pushing", "erasing"]
+    """The paper's task each task stands in for, by position (``None`` or missing: none): its
+    published numbers stand beside ours in the CSV tables
+    (:mod:`prefenvs.experiments.preference_analysis_tables`)."""
     alpha: float = Field(0.05, gt=0, lt=1)
     seed: Seed = 0
+
+    @field_validator("populations")
+    @classmethod
+    def _unique_names(cls, v: list[AnalysisPopulation]) -> list[AnalysisPopulation]:
+        names = [p.name for p in v]
+        if len(set(names)) != len(names):
+            raise ValueError(f"population names must differ, got {names}")
+        return v
 
     @model_validator(mode="after")
     def _tasks_per_user_fit(self) -> PreferenceAnalysisConfig:
@@ -363,6 +379,7 @@ def simulate_selections(config: PreferenceAnalysisConfig, population: AnalysisPo
     orders = counterbalanced_orders(config.n_users, names, config.tasks_per_user)
     points: dict[tuple[str, str], np.ndarray] = {}
     done: dict[str, list[str]] = {}
+    fronts: dict[str, np.ndarray] = {}
     for u, (p, order) in enumerate(zip(p_stars, orders, strict=True)):
         uid = f"{population.name}/user-{u}"
         done[uid] = list(order)
@@ -377,7 +394,8 @@ def simulate_selections(config: PreferenceAnalysisConfig, population: AnalysisPo
                                   options={"demonstration": demos[t], "task": name,
                                            "forget": k == 0})
             points[(uid, name)] = np.stack([r.executed_point for r in records])
-    return Selections(points, names, done)
+            fronts[name] = np.asarray(env.front.preference)
+    return Selections(points, names, done, fronts)
 
 
 def analysis_markdown(res: dict, title: str) -> list[str]:
@@ -425,11 +443,15 @@ def run_preference_analysis(config: PreferenceAnalysisConfig, out_dir: Path,
                             verbose: int = 1) -> Path:
     """Run (or read) the sessions and write the analysis into a run folder."""
     out = start_run_folder(out_dir, config)
+    from prefenvs.experiments.preference_analysis_tables import analysis_tables
+
     groups: dict[str, Selections] = {}
     if config.labels is not None:
+        names = ["recorded"]
         with LabelStore(config.labels, create=False) as store:
             groups[f"recorded sessions in `{config.labels}`"] = selections_from_store(store)
     else:
+        names = [pop.name for pop in config.populations]
         with LabelStore(out / "labels.sqlite") as store:
             for pop in config.populations:
                 groups[f"{pop.name}: task shift {pop.task_shift}, {pop.user_kind} p*, "
@@ -440,8 +462,10 @@ def run_preference_analysis(config: PreferenceAnalysisConfig, out_dir: Path,
              f"{len(config.tasks)} tasks in a counterbalanced order." if config.labels is None
              else "", ""]
     rows = []
+    analysed: dict[str, tuple[Selections, dict]] = {}
     for g, (title, sel) in enumerate(groups.items()):
         res = analyze(sel, config.alpha)
+        analysed[names[g]] = (sel, res)
         lines += [*analysis_markdown(res, title), "",
                   f"![selections]({plot_selections(sel, out / f'selections_{g}.png').name})",
                   f"![separability]({plot_separability(sel, res['users'][:4], out / f'separability_{g}.png').name})",  # noqa: E501
@@ -452,6 +476,11 @@ def run_preference_analysis(config: PreferenceAnalysisConfig, out_dir: Path,
                  for u, s, dd in zip(res["users"], res["separability"], res["distances"],
                                      strict=True)]
     write_csv(out / "users.csv", rows)
+    shifts = {pop.name: pop.task_shift for pop in config.populations} if config.labels is None \
+        else {}
+    for name, table in analysis_tables(analysed, shifts, config.paper_tasks,
+                                       config.alpha).items():
+        write_csv(out / name, table)
     write_summary(out / "summary.md", lines)
     if verbose:
         print("\n".join(lines))

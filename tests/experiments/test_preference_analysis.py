@@ -1,6 +1,8 @@
 """The preference analysis: a shift that is there is found, none where there is none; the
 statistics against hand computations; selections read back from a label store."""
 
+import csv
+
 import numpy as np
 import pytest
 
@@ -8,6 +10,7 @@ from oracles import LabelStore, PreferenceSpaceUser, RecordingTeacher
 from prefenvs.envs.option_selection.env import OptionSelectionEnv
 from prefenvs.experiments.option_study import run_session
 from prefenvs.experiments.preference_analysis import (
+    OBJECTIVES,
     PreferenceAnalysisConfig,
     Selections,
     analyze,
@@ -16,6 +19,7 @@ from prefenvs.experiments.preference_analysis import (
     separability,
     simulate_selections,
 )
+from prefenvs.experiments.preference_analysis_tables import analysis_tables
 from prefenvs.resources import find_config
 
 
@@ -146,3 +150,69 @@ def test_simulated_design_has_each_user_do_two_tasks_in_their_order(tmp_path, sm
     assert [tuple(sel.order(f"none/user-{u}")) for u in range(6)] == orders
     assert all(len(v) == 2 for v in sel.points.values()) and len(sel.points) == 12
     assert [recorded.order(f"none/user-{u}") for u in range(6)] == [list(o) for o in orders]
+
+
+def test_the_tables_hold_the_analysis_beside_the_papers_numbers(rng):
+    sel = two_of_three(rng, np.array([0.0, 0.0, 0.3]))
+    res = analyze(sel)
+    tables = analysis_tables({"p": (sel, res)}, {"p": [0.0, 0.0, 0.3]},
+                             ["pick & place", "pushing", None])
+    means = {r["task"]: r for r in tables["means.csv"]}
+    assert list(means) == ["a (pick & place)", "b (pushing)", "c", "overall"]
+    assert [means["c"][o] for o in OBJECTIVES] == pytest.approx(res["means"]["c"])
+    assert [means["b (pushing)"][f"paper {o}"] for o in OBJECTIVES] == [0.27, 0.48, 0.10]
+    assert means["c"]["paper SSE"] is None                      # no paper task: no number
+    assert means["overall"]["paper SMT"] == 0.11
+    cov = [r for r in tables["covariances.csv"] if r["task"] == "overall"]
+    np.testing.assert_allclose([[r[o] for o in OBJECTIVES] for r in cov],
+                               np.cov(np.vstack(list(sel.points.values())).T))
+    # the paper gives only the overall variances: the diagonal, nothing beside it
+    assert [[r[f"paper {o}"] for o in OBJECTIVES] for r in cov] == [
+        [0.088, None, None], [None, 0.071, None], [None, None, 0.010]]
+    spread = {r["task"]: r for r in tables["spread.csv"]}
+    assert spread["a (pick & place)"]["max distance across users"] == res["max_distance"]["a"]
+    assert spread["a (pick & place)"]["paper max distance"] == 1.33
+    assert spread["c"]["users"] == 8 and spread["c"]["selections"] == 40  # 8 of 12 users do c
+    assert spread["c"]["distinct selections"] == 40                      # noisy: all differ
+    tests = {r["tasks"]: r for r in tables["task_tests.csv"]}
+    ab = tests["a (pick & place) vs b (pushing)"]
+    assert [ab[f"paper {o}"] for o in OBJECTIVES] == ["n.s.", "n.s.", "p < 0.05"]
+    assert [ab[f"p {o}"] for o in OBJECTIVES] == pytest.approx(res["task_tests"][("a", "b")][1])
+    assert tests["a (pick & place) vs c"]["paper ANG"] is None
+    first_second = tables["first_second.csv"]
+    assert [r["users with p < 0.05"] for r in first_second] == list(res["users_differing"])
+    assert [r["paper users"] for r in first_second] == [7, 6, 7]
+    assert first_second[2]["simulated shift of p*"] == 0.3
+    users = tables["first_second_users.csv"][0]
+    assert users["mean mean distance"] == pytest.approx(res["distances"][:, 2].mean())
+    assert (users["paper all three"], users["paper none"]) == (4, 10)
+    with pytest.raises(ValueError, match="unknown tasks"):
+        analysis_tables({"p": (sel, res)}, {}, ["reaching"])
+    with pytest.raises(ValueError, match="population names must differ"):
+        PreferenceAnalysisConfig(populations=[{"name": "x"}, {"name": "x"}])
+
+
+def read_rows(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_a_run_writes_the_tables_of_every_population(tmp_path, small_front):
+    from prefenvs.experiments.preference_analysis import run_preference_analysis
+
+    config = PreferenceAnalysisConfig(
+        tasks=[{"source": "synthetic:reach", "n": 40}, {"source": "synthetic:push", "n": 40},
+               {"source": "synthetic:press", "n": 40}],
+        front=small_front, n_users=6, executions=2, space={"min_points": 3})
+    out = run_preference_analysis(config, tmp_path / "run", verbose=0)
+    means = read_rows(out / "means.csv")
+    assert [(r["population"], r["task"]) for r in means][:4] == [
+        ("shift", "task-0 (pick & place)"), ("shift", "task-1 (pushing)"),
+        ("shift", "task-2 (erasing)"), ("shift", "overall")]
+    assert {r["population"] for r in means} == {"shift", "none"}
+    spread = read_rows(out / "spread.csv")
+    assert all(int(r["front points"]) >= 3 and float(r["front diameter"]) <= np.sqrt(3) + 1e-9
+               and float(r["max distance across users"]) <= float(r["front diameter"]) + 1e-9
+               for r in spread)
+    for name in ("covariances", "task_tests", "first_second", "first_second_users", "users"):
+        assert read_rows(out / f"{name}.csv")
