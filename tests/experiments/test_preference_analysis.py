@@ -216,3 +216,56 @@ def test_a_run_writes_the_tables_of_every_population(tmp_path, small_front):
                for r in spread)
     for name in ("covariances", "task_tests", "first_second", "first_second_users", "users"):
         assert read_rows(out / f"{name}.csv")
+
+
+def test_the_documented_full_size_findings_hold_in_the_committed_results(repo):
+    """docs/option_studies.md states these of the committed full-size run; they must hold."""
+    import yaml
+
+    results = repo / "docs" / "results"
+    main, sse = results / "preference_analysis", results / "preference_analysis_sse_shift"
+    config = PreferenceAnalysisConfig.model_validate(
+        yaml.safe_load((main / "config.yaml").read_text()))
+    assert (config.n_users, config.tasks_per_user, config.executions) == (20, 2, 5)  # full size
+
+    def value(text):
+        try:
+            return float(text)
+        except ValueError:
+            return text  # a name, or "n.s." / "p < 0.05"
+
+    def table(folder, name):
+        return [{k: value(v) for k, v in row.items()} for row in read_rows(folder / f"{name}.csv")]
+
+    for row in table(main, "spread"):  # every task reaches the diagonal, the front's diameter
+        assert row["max distance across users"] == pytest.approx(np.sqrt(3))
+        assert row["front diameter"] == pytest.approx(np.sqrt(3))
+        assert row["distinct selections"] <= row["front points"]
+    for row in table(main, "means"):
+        if row["task"] != "overall":
+            assert row["ANG"] > 1.5 * row["paper ANG"] and row["SSE"] > row["paper SSE"]
+    cov = {(r["population"], r["task"], r["objective"]): r for r in table(main, "covariances")}
+    for (pop, task, obj), r in cov.items():
+        if obj == "SMT" and task != "overall":
+            assert r["SMT"] > 5 * r["paper SMT"]  # many times the paper's variance
+            assert r["ANG"] / np.sqrt(r["SMT"] * cov[(pop, task, "ANG")]["ANG"]) < -0.95
+    none_tests = [r for r in table(main, "task_tests") if r["population"] == "none"]
+    assert any(min(r["p ANG"], r["p SMT"]) < 0.05 for r in none_tests)  # fronts differ
+    fs = {(r["population"], r["objective"]): r for r in table(main, "first_second")}
+    assert fs[("shift", "SMT")]["max gap"] < 1e-3 and fs[("none", "SMT")]["max gap"] < 1e-3
+    assert fs[("shift", "SMT")]["paired t-test p"] > 0.05  # the SMT shift is not found
+    assert fs[("shift", "SMT")]["users with p < 0.05"] <= fs[("none", "SMT")]["users with p < 0.05"]
+    assert fs[("none", "SMT")]["users with p < 0.05"] > 0  # repeated selections, tiny gaps
+    assert fs[("shift", "SSE")]["paired t-test p"] < 0.05 < fs[("none", "SSE")]["paired t-test p"]
+    users = {r["population"]: r for r in table(main, "first_second_users")}
+    assert users["shift"]["mean separability"] <= users["none"]["mean separability"] + 0.05
+    sse_fs = {r["objective"]: r for r in table(sse, "first_second")}
+    assert sse_fs["SSE"]["paired t-test p"] < 0.05 and sse_fs["SSE"]["mean gap of mean "
+                                                                     "selections"] > 0.1
+    assert sse_fs["ANG"]["paired t-test p"] > 0.05 and sse_fs["SMT"]["paired t-test p"] > 0.05
+    assert all(sse_fs[o]["users with p < 0.05"] > fs[("none", o)]["users with p < 0.05"]
+               for o in ("ANG", "SMT"))
+    sse_users = table(sse, "first_second_users")[0]
+    assert sse_users["mean mean distance"] > users["shift"]["mean mean distance"]
+    assert all(r["paper mean mean distance"] > r["mean mean distance"]
+               for r in [*users.values(), sse_users])
