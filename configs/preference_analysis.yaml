@@ -7,8 +7,10 @@
 # between two users' selections; t-tests between tasks and between each user's first and second
 # task, with min/max/mean distances; PCA + linear SVC separability.
 # Two simulated populations: one whose p* shifts between a user's first and second task
-# (smoothness +0.4), one whose does not; the analysis should find the first shift and not the
-# second (the tasks' fronts differ, so "no shift" still leaves differences between tasks).
+# (smoothness +0.4), one whose does not (the tasks' fronts differ, so "no shift" still leaves
+# differences between tasks). Measured at full size (docs/option_studies.md,
+# docs/results/preference_analysis/): on these generated fronts the smoothness coordinate is
+# almost always 0, so the smoothness shift does not reach the selections and is not found.
 # Run: prefenvs run configs/preference_analysis.yaml --out runs/analysis
 #   recorded sessions (the page): --set labels=PATH/labels.sqlite
 #   every user doing every task (our earlier design): --set tasks_per_user=3

@@ -269,3 +269,19 @@ def test_the_documented_full_size_findings_hold_in_the_committed_results(repo):
     assert sse_users["mean mean distance"] > users["shift"]["mean mean distance"]
     assert all(r["paper mean mean distance"] > r["mean mean distance"]
                for r in [*users.values(), sse_users])
+    noise0 = results / "preference_analysis_noise0"
+    assert all(t.noise == 0 for t in PreferenceAnalysisConfig.model_validate(
+        yaml.safe_load((noise0 / "config.yaml").read_text())).tasks)
+    old_means = {(r["population"], r["task"]): r for r in table(main, "means")}
+    for r in table(noise0, "means"):
+        if r["task"] != "overall":
+            old = old_means[(r["population"], r["task"])]
+            assert abs(r["ANG"] - r["paper ANG"]) < abs(old["ANG"] - old["paper ANG"])
+            assert abs(r["SMT"] - r["paper SMT"]) > abs(old["SMT"] - old["paper SMT"])
+    fs0 = {(r["population"], r["objective"]): r for r in table(noise0, "first_second")}
+    assert all(fs0[("shift", o)]["paired t-test p"] < 0.05 < fs0[("none", o)]["paired t-test p"]
+               for o in OBJECTIVES)  # the SMT shift is found, and moves SSE and ANG too
+    assert fs0[("none", "SMT")]["users with p < 0.05"] > fs0[("shift", "SMT")][
+        "users with p < 0.05"]
+    assert all(r["max distance across users"] == pytest.approx(np.sqrt(3))
+               for r in table(noise0, "spread"))
