@@ -64,7 +64,7 @@ from prefenvs.experiments.runs import (
     write_csv,
     write_summary,
 )
-from prefenvs.experiments.stats import MIN_N, too_small
+from prefenvs.experiments.stats import MIN_N, mean_ci, too_small
 
 OBJECTIVES = ("SSE", "ANG", "SMT")
 
@@ -204,6 +204,8 @@ def analyze(sel: Selections, alpha: float = 0.05) -> dict:
     ``"overall"`` ((3,), (3, 3)); ``max_distance`` per task; ``task_tests``: per pair of tasks
     (a, b) Welch's t statistics and p-values (3,) of their selections; and, over the users'
     first and second task, ``gap_mean`` / ``gap_max`` (3,) of |mean selection difference|,
+    ``change`` / ``change_ci`` (3,) the mean over users of (second - first) mean selection and
+    the half-width of its 95 % Student-t interval,
     ``paired_t`` / ``paired_p`` (3,), ``users_differing`` (3,) (users with Welch p < alpha),
     ``users_differing_all`` / ``_none``, ``distances`` (users, 3) min / max / mean and
     ``separability`` (users,).
@@ -225,6 +227,7 @@ def analyze(sel: Selections, alpha: float = 0.05) -> dict:
     m0 = np.stack([first.mean(axis=0) for first, _ in pairs])
     m1 = np.stack([second.mean(axis=0) for _, second in pairs])
     gap = np.abs(m1 - m0)
+    change, change_ci = mean_ci(m1 - m0)
     paired = stats.ttest_rel(m0, m1, axis=0)
     per_user_p = np.array([stats.ttest_ind(first, second, axis=0, equal_var=False).pvalue
                            for first, second in pairs])
@@ -239,6 +242,7 @@ def analyze(sel: Selections, alpha: float = 0.05) -> dict:
         "max_distance": {t: max_distance_across_users(sel, t) for t in tasks},
         "task_tests": task_tests,
         "gap_mean": gap.mean(axis=0), "gap_max": gap.max(axis=0),
+        "change": change, "change_ci": change_ci,
         "paired_t": paired.statistic, "paired_p": paired.pvalue,
         "users_differing": (per_user_p < alpha).sum(axis=0),
         "users_differing_all": int(np.all(per_user_p < alpha, axis=1).sum()),

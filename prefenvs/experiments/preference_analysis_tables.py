@@ -149,6 +149,9 @@ def analysis_tables(results: dict[str, tuple[Selections, dict]], task_shifts: di
                 "simulated shift of p*": None if shift is None else float(shift[j]),
                 "users": n_users, f"users with p < {alpha:g}": int(res["users_differing"][j]),
                 "paper users": PAPER["users_differing"][j],
+                "mean change (second - first)": float(res["change"][j]),
+                "95 % CI low": float(res["change"][j] - res["change_ci"][j]),
+                "95 % CI high": float(res["change"][j] + res["change_ci"][j]),
                 "mean gap of mean selections": float(res["gap_mean"][j]),
                 "max gap": float(res["gap_max"][j]),
                 "paired t-test p": float(res["paired_p"][j])})

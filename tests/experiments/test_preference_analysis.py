@@ -5,6 +5,7 @@ import csv
 
 import numpy as np
 import pytest
+from scipy import stats
 
 from oracles import LabelStore, PreferenceSpaceUser, RecordingTeacher
 from prefenvs.envs.option_selection.env import OptionSelectionEnv
@@ -51,6 +52,9 @@ def test_statistics_by_hand(rng):
     t_by_hand = d.mean(axis=0) / (d.std(axis=0, ddof=1) / np.sqrt(5))
     np.testing.assert_allclose(res["paired_t"], t_by_hand)
     np.testing.assert_allclose(res["gap_max"], np.abs(d).max(axis=0))
+    half = stats.t.ppf(0.975, 4) * d.std(axis=0, ddof=1) / np.sqrt(5)  # second - first = -d
+    np.testing.assert_allclose(res["change"], -d.mean(axis=0))
+    np.testing.assert_allclose(res["change_ci"], half)
     pts = np.vstack([sel.points[(u, "a")] for u in sel.users])
     np.testing.assert_allclose(res["covariances"]["a"], np.cov(pts.T))
     u0 = sel.users[0]
@@ -183,6 +187,9 @@ def test_the_tables_hold_the_analysis_beside_the_papers_numbers(rng):
     assert [r["users with p < 0.05"] for r in first_second] == list(res["users_differing"])
     assert [r["paper users"] for r in first_second] == [7, 6, 7]
     assert first_second[2]["simulated shift of p*"] == 0.3
+    smt = first_second[2]
+    assert smt["95 % CI low"] < smt["mean change (second - first)"] < smt["95 % CI high"]
+    assert smt["95 % CI low"] < 0.3 < smt["95 % CI high"]  # the simulated shift
     users = tables["first_second_users.csv"][0]
     assert users["mean mean distance"] == pytest.approx(res["distances"][:, 2].mean())
     assert (users["paper all three"], users["paper none"]) == (4, 10)
@@ -254,6 +261,7 @@ def test_the_documented_full_size_findings_hold_in_the_committed_results(repo):
     fs = {(r["population"], r["objective"]): r for r in table(main, "first_second")}
     assert fs[("shift", "SMT")]["max gap"] < 1e-3 and fs[("none", "SMT")]["max gap"] < 1e-3
     assert fs[("shift", "SMT")]["paired t-test p"] > 0.05  # the SMT shift is not found
+    assert fs[("shift", "SMT")]["95 % CI high"] < 0.01  # far below the simulated 0.4
     assert fs[("shift", "SMT")]["users with p < 0.05"] <= fs[("none", "SMT")]["users with p < 0.05"]
     assert fs[("none", "SMT")]["users with p < 0.05"] > 0  # repeated selections, tiny gaps
     assert fs[("shift", "SSE")]["paired t-test p"] < 0.05 < fs[("none", "SSE")]["paired t-test p"]
@@ -283,5 +291,7 @@ def test_the_documented_full_size_findings_hold_in_the_committed_results(repo):
                for o in OBJECTIVES)  # the SMT shift is found, and moves SSE and ANG too
     assert fs0[("none", "SMT")]["users with p < 0.05"] > fs0[("shift", "SMT")][
         "users with p < 0.05"]
+    assert fs0[("shift", "SMT")]["95 % CI low"] > 0 > fs0[("none", "SMT")]["95 % CI low"]
+    assert fs0[("shift", "SMT")]["95 % CI high"] < 0.4  # a fraction of the simulated shift
     assert all(r["max distance across users"] == pytest.approx(np.sqrt(3))
                for r in table(noise0, "spread"))
