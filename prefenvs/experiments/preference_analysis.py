@@ -56,6 +56,7 @@ from prefenvs.experiments.option_study import (
     draw_preferences,
     run_session,
 )
+from prefenvs.experiments.preference_analysis_tables import OBJECTIVES, analysis_tables
 from prefenvs.experiments.registry import register_experiment
 from prefenvs.experiments.runs import (
     pyplot,
@@ -65,8 +66,6 @@ from prefenvs.experiments.runs import (
     write_summary,
 )
 from prefenvs.experiments.stats import MIN_N, mean_ci, too_small
-
-OBJECTIVES = ("SSE", "ANG", "SMT")
 
 
 @dataclass
@@ -197,11 +196,32 @@ def max_distance_across_users(sel: Selections, task: str) -> float:
     return best
 
 
+def _diameter(points: np.ndarray) -> float:
+    """The largest Euclidean distance between two of ``points`` (m, d)."""
+    return float(np.linalg.norm(points[:, None] - points[None], axis=2).max())
+
+
+def spread(sel: Selections, task: str) -> dict:
+    """How the selections of ``task`` spread, with the front they were chosen from.
+
+    Returns ``users`` and ``selections`` (counts), ``distinct`` (distinct selections),
+    ``front_points`` and ``front_diameter`` (the options offered and the largest distance
+    between two of them; ``None`` where the front is unknown).
+    """
+    pts = np.vstack([v for (_, t), v in sel.points.items() if t == task])
+    front = sel.fronts.get(task)
+    return {"users": len({u for u, t in sel.points if t == task}), "selections": len(pts),
+            "distinct": len(np.unique(pts.round(9), axis=0)),
+            "front_points": None if front is None else len(front),
+            "front_diameter": None if front is None else _diameter(front)}
+
+
 def analyze(sel: Selections, alpha: float = 0.05) -> dict:
     """Tables 2-3, within-task spread, between-task and first-vs-second-task tests.
 
     Returns a dict: ``users`` and ``tasks``; ``means`` and ``covariances`` per task and
-    ``"overall"`` ((3,), (3, 3)); ``max_distance`` per task; ``task_tests``: per pair of tasks
+    ``"overall"`` ((3,), (3, 3)); ``max_distance`` and ``spread`` (:func:`spread`) per task;
+    ``task_tests``: per pair of tasks
     (a, b) Welch's t statistics and p-values (3,) of their selections; and, over the users'
     first and second task, ``gap_mean`` / ``gap_max`` (3,) of |mean selection difference|,
     ``change`` / ``change_ci`` (3,) the mean over users of (second - first) mean selection and
@@ -240,6 +260,7 @@ def analyze(sel: Selections, alpha: float = 0.05) -> dict:
     return {
         "users": users, "tasks": tasks, "means": means, "covariances": covs,
         "max_distance": {t: max_distance_across_users(sel, t) for t in tasks},
+        "spread": {t: spread(sel, t) for t in tasks},
         "task_tests": task_tests,
         "gap_mean": gap.mean(axis=0), "gap_max": gap.max(axis=0),
         "change": change, "change_ci": change_ci,
@@ -447,8 +468,6 @@ def run_preference_analysis(config: PreferenceAnalysisConfig, out_dir: Path,
                             verbose: int = 1) -> Path:
     """Run (or read) the sessions and write the analysis into a run folder."""
     out = start_run_folder(out_dir, config)
-    from prefenvs.experiments.preference_analysis_tables import analysis_tables
-
     groups: dict[str, Selections] = {}
     if config.labels is not None:
         names = ["recorded"]
@@ -466,10 +485,10 @@ def run_preference_analysis(config: PreferenceAnalysisConfig, out_dir: Path,
              f"{len(config.tasks)} tasks in a counterbalanced order." if config.labels is None
              else "", ""]
     rows = []
-    analysed: dict[str, tuple[Selections, dict]] = {}
+    analysed: dict[str, dict] = {}
     for g, (title, sel) in enumerate(groups.items()):
         res = analyze(sel, config.alpha)
-        analysed[names[g]] = (sel, res)
+        analysed[names[g]] = res
         lines += [*analysis_markdown(res, title), "",
                   f"![selections]({plot_selections(sel, out / f'selections_{g}.png').name})",
                   f"![separability]({plot_separability(sel, res['users'][:4], out / f'separability_{g}.png').name})",  # noqa: E501

@@ -1,9 +1,9 @@
 """The preference analysis as CSV tables, each row beside the paper's published number.
 
 :func:`analysis_tables` turns :func:`prefenvs.experiments.preference_analysis.analyze`'s
-output for one or more populations into rows for five CSV files (means, covariances, spread
-within a task, tests between tasks, each user's first against second task), which
-``tools/doc_tables.py`` renders into ``docs/option_studies.md``. The paper's numbers
+output for one or more populations into rows for six CSV files (means, covariances, spread
+within a task, tests between tasks, each user's first against second task per objective and
+overall), which ``tools/doc_tables.py`` renders into ``docs/option_studies.md``. The paper's numbers
 (``PAPER``, transcribed from its Sec. 3.4 and Tables 2-3) stand in ``paper ...`` columns of the
 rows whose task the config maps to one of the paper's tasks (``paper_tasks``); a cell is empty
 where the paper gives no number.
@@ -15,7 +15,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from prefenvs.experiments.preference_analysis import OBJECTIVES, Selections
+OBJECTIVES = ("SSE", "ANG", "SMT")
+"""The objectives, in the order of every (3,) array: spatial, angular similarity, smoothness."""
 
 PAPER_TASKS = ("pick & place", "pushing", "erasing")
 """The paper's three tasks (its Fig. 8), in the order of its tables."""
@@ -62,23 +63,18 @@ def _paper_task(tasks: Sequence[str], paper_tasks: Sequence[str | None], task: s
     return paper_tasks[i] if i < len(paper_tasks) else None
 
 
-def _diameter(points: np.ndarray) -> float:
-    """The largest Euclidean distance between two of ``points`` (m, d)."""
-    return float(np.linalg.norm(points[:, None] - points[None], axis=2).max())
-
-
 def _cells(prefix: str, values: Sequence[float] | None) -> dict[str, float | None]:
     vals = [None] * len(OBJECTIVES) if values is None else [float(v) for v in values]
     return {f"{prefix}{o}": v for o, v in zip(OBJECTIVES, vals, strict=True)}
 
 
-def analysis_tables(results: dict[str, tuple[Selections, dict]], task_shifts: dict[str, list],
+def analysis_tables(results: dict[str, dict], task_shifts: dict[str, list],
                     paper_tasks: Sequence[str | None] = PAPER_TASKS, alpha: float = 0.05
                     ) -> dict[str, list[dict]]:
     """The rows of the analysis CSVs, per file name.
 
     Args:
-        results: population name -> (its selections, :func:`analyze` of them).
+        results: population name -> :func:`analyze` of its selections.
         task_shifts: population name -> the simulated shift of p* in the second task (3,);
             a population missing here (recorded sessions) gets an empty cell.
         paper_tasks: the paper's task each of the selections' tasks stands for, by position
@@ -97,7 +93,7 @@ def analysis_tables(results: dict[str, tuple[Selections, dict]], task_shifts: di
     tables: dict[str, list[dict]] = {k: [] for k in (
         "means.csv", "covariances.csv", "spread.csv", "task_tests.csv", "first_second.csv",
         "first_second_users.csv")}
-    for pop, (sel, res) in results.items():
+    for pop, res in results.items():
         def paper_of(task: str, tasks=res["tasks"]) -> str | None:
             return "overall" if task == "overall" else _paper_task(tasks, paper_tasks, task)
 
@@ -121,14 +117,11 @@ def analysis_tables(results: dict[str, tuple[Selections, dict]], task_shifts: di
                 tables["covariances.csv"].append(row)
         for task, dmax in res["max_distance"].items():
             pt = paper_of(task)
-            pts = np.vstack([v for (_, t), v in sel.points.items() if t == task])
-            front = sel.fronts.get(task)
+            sp = res["spread"][task]
             tables["spread.csv"].append({
-                "population": pop, "task": task_label(task, pt), "users":
-                    len({u for u, t in sel.points if t == task}), "selections": len(pts),
-                "distinct selections": len(np.unique(pts.round(9), axis=0)),
-                "front points": len(front) if front is not None else None,
-                "front diameter": _diameter(front) if front is not None else None,
+                "population": pop, "task": task_label(task, pt), "users": sp["users"],
+                "selections": sp["selections"], "distinct selections": sp["distinct"],
+                "front points": sp["front_points"], "front diameter": sp["front_diameter"],
                 "max distance across users": dmax,
                 "paper max distance": PAPER["max_distance"].get(pt),
                 "cube diagonal": CUBE_DIAGONAL})

@@ -159,7 +159,7 @@ def test_simulated_design_has_each_user_do_two_tasks_in_their_order(tmp_path, sm
 def test_the_tables_hold_the_analysis_beside_the_papers_numbers(rng):
     sel = two_of_three(rng, np.array([0.0, 0.0, 0.3]))
     res = analyze(sel)
-    tables = analysis_tables({"p": (sel, res)}, {"p": [0.0, 0.0, 0.3]},
+    tables = analysis_tables({"p": res}, {"p": [0.0, 0.0, 0.3]},
                              ["pick & place", "pushing", None])
     means = {r["task"]: r for r in tables["means.csv"]}
     assert list(means) == ["a (pick & place)", "b (pushing)", "c", "overall"]
@@ -194,7 +194,7 @@ def test_the_tables_hold_the_analysis_beside_the_papers_numbers(rng):
     assert users["mean mean distance"] == pytest.approx(res["distances"][:, 2].mean())
     assert (users["paper all three"], users["paper none"]) == (4, 10)
     with pytest.raises(ValueError, match="unknown tasks"):
-        analysis_tables({"p": (sel, res)}, {}, ["reaching"])
+        analysis_tables({"p": res}, {}, ["reaching"])
     with pytest.raises(ValueError, match="population names must differ"):
         PreferenceAnalysisConfig(populations=[{"name": "x"}, {"name": "x"}])
 
