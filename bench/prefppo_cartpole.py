@@ -8,6 +8,7 @@
         docs/images/prefppo_cartpole.png
     python bench/prefppo_cartpole.py power bench/results/prefppo_cartpole.csv
     python bench/prefppo_cartpole.py ablation NAME=CSV:LEARNER ... --at 50000 --out X.csv
+    python bench/prefppo_cartpole.py tables  # the summary and the docs' two variant tables
     python tools/doc_tables.py  # docs/prefppo.md's tables from the summary CSVs
 
 Both learners run the same PPO (rl-baselines3-zoo's CartPole-v1 hyperparameters: 8 envs,
@@ -20,7 +21,7 @@ for ``--steps`` env steps (default 100000), seeds 0-4 by default:
   without its termination signal, which fixed-length segments cannot see, the fall an
   absorbing state; see :mod:`prefenvs.envs.fixed_horizon`) with the rational scripted teacher
   (``ScriptedTeacher("oracle")``) comparing 25-step segments, a reward of ``--reward-inputs``
-  (default the observation), at most ``--labels`` queries (200), ``--batch`` (20) per round
+  (default the observation), at most ``--labels`` queries (400), ``--batch`` (40) per round
   every ``--interact`` (8192) steps, no pre-training;
 - ``ppo_env`` trains SB3's PPO on the true reward of ``--env`` (the control that tells an
   env that PPO cannot learn from one whose learned reward is at fault).
@@ -232,6 +233,47 @@ def ablation_rows(variants: list[str], at: int) -> list[dict[str, Any]]:
     return rows
 
 
+RESULTS = Path(__file__).resolve().parent / "results"
+VARIANTS = "prefppo_cartpole_variants"
+ABLATION_50K = [
+    ("PPO, CartPole-v1", "prefppo_cartpole.csv", "ppo"),
+    ("PPO, true reward of the fixed horizon", f"{VARIANTS}/ppo_fixed_horizon.csv", "ppo_env"),
+    ("PPO, true reward of the absorbing env", f"{VARIANTS}/ppo_absorbing.csv", "ppo_env"),
+    ("PrefPPO, fixed horizon, r(s, a), 200 labels",
+     f"{VARIANTS}/prefppo_fixed_horizon_action_reward_200_every4096.csv", "prefppo"),
+    ("PrefPPO, absorbing, r(s, a), 200 labels",
+     f"{VARIANTS}/prefppo_action_reward_200_every4096.csv", "prefppo"),
+    ("PrefPPO, absorbing, r(s), 200 labels", f"{VARIANTS}/prefppo_200_every4096.csv", "prefppo"),
+]
+"""The docs' 50000-step table: (row name, CSV under bench/results, learner)."""
+BUDGET_100K = [
+    ("PPO, CartPole-v1", "prefppo_cartpole.csv", "ppo"),
+    ("PrefPPO, 200 labels, 20 every 4096 steps", f"{VARIANTS}/prefppo_200_every4096.csv",
+     "prefppo"),
+    ("PrefPPO, 200 labels, 20 every 8192 steps", f"{VARIANTS}/prefppo_200_every8192.csv",
+     "prefppo"),
+    ("PrefPPO, 400 labels, 40 every 8192 steps", "prefppo_cartpole.csv", "prefppo"),
+]
+"""The docs' 100000-step table of label budgets."""
+TABLES = {"prefppo_cartpole_ablation_50k.csv": (ABLATION_50K, 50_000),
+          "prefppo_cartpole_budget_100k.csv": (BUDGET_100K, 100_000)}
+
+
+def write_tables(results: Path = RESULTS, out: Path = RESULTS) -> None:
+    """Write the summary and both variant tables of docs/prefppo.md from the raw CSVs.
+
+    The variant runs are ``run`` with other ``--env``, ``--reward-inputs``, ``--labels``,
+    ``--batch``, ``--interact``, ``--steps`` and ``--learners`` (their names say which).
+    """
+    write_summary(str(results / "prefppo_cartpole.csv"), str(out / "prefppo_cartpole_summary.csv"))
+    for name, (variants, at) in TABLES.items():
+        specs = [f"{row}={results / path}:{learner}" for row, path, learner in variants]
+        with (out / name).open("w", newline="") as f:
+            writer = csv.DictWriter(f, ABLATION_FIELDS)
+            writer.writeheader()
+            writer.writerows(ablation_rows(specs, at))
+
+
 def figure(path: str, image: str) -> None:
     """Learning curves: CartPole-v1 return against env steps, mean and seeds per learner."""
     import matplotlib
@@ -268,8 +310,8 @@ def main() -> None:
     run.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
     run.add_argument("--learners", nargs="+", default=list(LEARNERS), choices=list(LEARNERS))
     run.add_argument("--steps", type=int, default=100_000)
-    run.add_argument("--labels", type=int, default=200)
-    run.add_argument("--batch", type=int, default=20)
+    run.add_argument("--labels", type=int, default=400)
+    run.add_argument("--batch", type=int, default=40)
     run.add_argument("--interact", type=int, default=8192)
     run.add_argument("--eval-every", type=int, default=10_000)
     run.add_argument("--eval-episodes", type=int, default=5)
@@ -281,6 +323,7 @@ def main() -> None:
                      help="what the learned reward reads (B-Pref's: observation_action)")
     run.add_argument("--out", default="bench/results/prefppo_cartpole.csv")
     sub.add_parser("power").add_argument("csv")
+    sub.add_parser("tables", help="the docs' summary and variant tables from bench/results")
     abl = sub.add_parser("ablation", help="one row per variant NAME=CSV:LEARNER at --at steps")
     abl.add_argument("variants", nargs="+")
     abl.add_argument("--at", type=int, required=True)
@@ -296,6 +339,8 @@ def main() -> None:
         cmd_run(args)
     elif args.cmd == "summary":
         write_summary(args.csv, args.out)
+    elif args.cmd == "tables":
+        write_tables()
     elif args.cmd == "ablation":
         with open(args.out, "w", newline="") as f:
             writer = csv.DictWriter(f, ABLATION_FIELDS)

@@ -1,7 +1,7 @@
 # Tier 2 of "results that conclude" on a task where learning shows within a 2-core budget:
 # which kind of feedback teaches PrefPPO CartPole fastest. PrefPPO on CartPole-v1 without its
 # termination signal (prefenvs/CartPoleAbsorbing-v0; the return is CartPole-v1's), the rational
-# B-Pref teacher, 200 answers in 10 rounds every 6000 env steps, 60000 env steps; the `sac` kind
+# B-Pref teacher, 400 answers in 10 rounds every 5000 env steps, 60000 env steps; the `sac` kind
 # is PPO on the true reward with the same settings (the normalizer). PPO: rl-baselines3-zoo's
 # CartPole-v1 settings, as configs/prefppo_cartpole.yaml. A pilot of 3 seeds: its variance gives
 # the power analysis (docs/feedback_kinds.md).
@@ -11,7 +11,7 @@ tasks:
   - env_id: prefenvs/CartPoleAbsorbing-v0
     rating_range: [0.0, 1.0]
 kinds: [comparison, rating, choice, ranking]
-budgets: [200]
+budgets: [400]
 rounds: 10
 seeds: [0, 1, 2]
 total_timesteps: 60000
@@ -20,7 +20,7 @@ rating_classes: 5
 teacher:
   preset: oracle
 pebble:
-  num_interact: 6000
+  num_interact: 5000
   segment_len: 25
   large_batch: 10
   unsup_steps: 0

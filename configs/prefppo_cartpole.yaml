@@ -15,8 +15,8 @@ sac_baseline: true  # with learner prefppo: the same PPO on CartPole-v1's true r
 teacher:
   preset: oracle
 pebble:
-  max_feedback: 200
-  reward_batch: 20
+  max_feedback: 400
+  reward_batch: 40
   num_interact: 8192
   segment_len: 25
   query_selection: disagreement

@@ -20,14 +20,18 @@ def _bench():
     return module
 
 
-def test_the_summary_is_the_raw_csvs(tmp_path):
-    _bench().write_summary(str(RAW), str(tmp_path / "summary.csv"))
-    assert (tmp_path / "summary.csv").read_text() == SUMMARY.read_text()
+def test_the_summary_and_variant_tables_are_the_raw_csvs(tmp_path):
+    _bench().write_tables(out=tmp_path)
+    for name in ["prefppo_cartpole_summary.csv", *_bench().TABLES]:
+        assert (tmp_path / name).read_text() == (SUMMARY.parent / name).read_text(), name
 
 
-def test_the_comparison_has_three_seeds_of_each_at_the_stated_budget():
+def test_prefppo_reaches_90_percent_of_ppo_on_every_seed_at_the_stated_budget():
     finals = _bench()._finals(str(RAW))
     assert len(finals["ppo"]) >= 3 and finals["ppo"].keys() == finals["prefppo"].keys()
-    assert all(r["labels"] <= 200 for r in finals["prefppo"].values())
+    assert all(r["labels"] <= 400 for r in finals["prefppo"].values())
+    assert all(r["timestep"] == 100_000 for v in finals.values() for r in v.values())
+    ppo = sum(r["eval_return"] for r in finals["ppo"].values()) / len(finals["ppo"])
+    assert all(r["eval_return"] >= 0.9 * ppo for r in finals["prefppo"].values())
     with RAW.open() as fh:
-        assert {r["timestep"] for r in csv.DictReader(fh)} >= {"50000"}
+        assert {r["learner"] for r in csv.DictReader(fh)} == {"ppo", "prefppo"}
