@@ -8,6 +8,18 @@ learning; this env does the same for CartPole-v1: episodes always last ``max_epi
 (500) steps, a step is rewarded 1 when it starts inside CartPole-v1's termination bounds, and
 the state that leaves them is absorbing (reward 0 ever after). A policy's return here is its
 CartPole-v1 return; learners trained here are evaluated on CartPole-v1 itself.
+
+Two registered ids:
+
+- ``prefenvs/CartPoleAbsorbing-v0`` (``absorbing_steps=25``, the one to learn on): the
+  absorbing state lasts 25 steps (one segment of PrefPPO's CartPole config), then the episode
+  is truncated, never terminated, so a learner that bootstraps truncations (SB3 does) values
+  the absorbing state as lasting for ever while a falling policy does not spend its 500 steps
+  where no action matters;
+- ``prefenvs/CartPoleFixedHorizon-v0`` (``absorbing_steps=None``): the absorbing state until
+  step 500, the fixed horizon of Christiano et al. (2017) and imitation's ``seals``. Measured in
+  ``docs/prefppo.md``: PPO on its *true* reward does not learn within 50000 steps (0 of 3 seeds
+  above 450), since about 97 % of a falling policy's steps are absorbing.
 """
 
 from __future__ import annotations
