@@ -111,6 +111,9 @@ class RewardTaskConfig(StrictModel):
     adaptive scale (the returns it has seen)."""
     seconds_per_step: float | None = Field(None, gt=0)
     """Seconds a person watches per env step; None: the env's ``dt`` (else 0.05)."""
+    teachers: list[Preset] | None = Field(None, min_length=1)
+    """The teachers asked on this task; None: the config's ``teachers`` (a smaller set where a
+    task's cells cost more than the run can spend)."""
 
 
 class RewardSettings(StrictModel):
@@ -491,7 +494,7 @@ def run_reward_learning(config: RewardLearningConfig, out_dir: str | Path, verbo
     # seeds outermost: a run stopped early holds whole seeds of every cell
     jobs = [(data, ti, teacher, kind, seed, str(out), pools[ti], watch[ti])
             for seed in config.seeds for ti in range(len(config.tasks))
-            for teacher in config.teachers for kind in config.kinds
+            for teacher in config.tasks[ti].teachers or config.teachers for kind in config.kinds
             if kind != "text" or (config.tasks[ti].weights is not None
                                   and teacher in TEXT_TEACHERS)]
     results = map_runs(_fit_cell, jobs, config.workers,
@@ -506,7 +509,8 @@ def run_reward_learning(config: RewardLearningConfig, out_dir: str | Path, verbo
     wall = time.perf_counter() - start
     lines = [
         "# Reward learning: held-out reward quality per label and per person-minute", "",
-        f"- tasks {[t.env_id for t in config.tasks]}; teachers {config.teachers}; kinds "
+        f"- tasks {[t.env_id for t in config.tasks]}; teachers "
+        f"{[t.teachers or config.teachers for t in config.tasks]} (per task); kinds "
         f"{config.kinds}; budgets {config.budgets} answers and {config.person_minutes} "
         f"person-minutes; seeds {config.seeds[0]}..{config.seeds[-1]} (n = {len(config.seeds)})",
         f"- pools: {config.pool.segments_per_behaviour} training and "

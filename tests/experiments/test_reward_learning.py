@@ -162,6 +162,15 @@ def test_text_is_learned_on_a_multi_objective_task_for_the_teachers_that_write_i
     assert minutes["text"] < minutes["comparison"]  # typing costs time
 
 
+def test_a_task_asks_its_own_teachers(tmp_path):
+    task = {**PENDULUM, "behaviours": [{"kind": "random"}], "teachers": ["mistake", "skip"]}
+    config = _tiny(tasks=[task], kinds=["comparison"], teachers=["oracle"], budgets=[6],
+                   person_minutes=[])
+    out = experiment_kind("reward_learning").runner(config, tmp_path / "run", 0)
+    rows = read_metrics(out / "metrics.csv")
+    assert sorted({r["teacher"] for r in rows}) == ["mistake", "skip"] and len(rows) == 2 * 3
+
+
 def test_config_errors_are_named():
     with pytest.raises(ValueError, match="comparison"):
         _tiny(kinds=["rating", "ranking"])

@@ -1,0 +1,205 @@
+"""Replication check of a ``reward_learning`` run: the same ordering of kinds on other seeds.
+
+A conclusion of :mod:`prefenvs.experiments.reward_learning` ("choices teach more per label
+than comparisons") should hold on seeds the run never used. Run the same config with other
+seeds (``configs/reward_learning_replication.yaml``), then :func:`replication` compares the
+two runs' ``metrics.csv`` rows per task, teacher and question (``labels``: per answer;
+``minutes``: per person-minute).
+
+For every budget and every pair of kinds (a, b) present in both runs, each run's paired
+difference a - b over its seeds (paired because one seed gives both kinds the same ensemble
+initialization) has a mean and a 95 % t-interval (:func:`prefenvs.experiments.stats.mean_ci`,
+not corrected for multiplicity: a looser ordering, so more chances to contradict). A run
+*orders* the pair when its interval excludes 0. The pair is
+
+- ``same``: both runs order it the same way;
+- ``reversed``: both order it, in opposite directions;
+- ``first only`` / ``second only``: one run orders it, the other's interval spans 0;
+- ``neither``: neither run orders it;
+
+and ``apart`` when the two intervals of the difference do not overlap (the size of the gap
+differs beyond both runs' uncertainty, even with the same sign). A question replicates
+(``same ordering``) when no pair is reversed or apart; ``reversed`` when some pair is
+reversed; ``size differs`` otherwise. No verdict below 3 seeds in either run (``n < 3``).
+
+``python -m prefenvs.experiments.reward_learning_replication FIRST SECOND --out DIR`` (run
+folders or their ``metrics.csv``) writes ``DIR/replication.csv`` and prints the sentences.
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from prefenvs.experiments.reward_learning_report import KINDS, read_metrics
+from prefenvs.experiments.runs import write_csv
+from prefenvs.experiments.stats import MIN_N, mean_ci
+
+__all__ = ["REPLICATION_FIELDS", "replication", "replication_lines"]
+
+REPLICATION_FIELDS = ["task", "teacher", "ladder", "metric", "seeds_first", "seeds_second",
+                      "n_first", "n_second", "pairs",
+                      "same", "reversed", "first_only", "second_only", "neither", "apart",
+                      "best_first", "best_second", "verdict"]
+"""Columns of ``replication.csv``: one row per (task, teacher, ladder)."""
+
+
+def _by_seed(rows: list[dict[str, Any]], metric: str
+             ) -> dict[tuple[Any, ...], dict[int, float]]:
+    """{(task, teacher, ladder, budget, kind): {seed: metric}} over finite values."""
+    out: dict[tuple[Any, ...], dict[int, float]] = {}
+    for r in rows:
+        if np.isfinite(r[metric]):
+            out.setdefault((r["task"], r["teacher"], r["ladder"], float(r["budget"]),
+                            r["kind"]), {})[int(r["seed"])] = float(r[metric])
+    return out
+
+
+def _order(a: dict[int, float], b: dict[int, float]) -> tuple[int, int, float, float]:
+    """(n, sign told apart in {-1, 0, 1}, CI low, CI high) of the paired difference a - b."""
+    seeds = sorted(set(a) & set(b))
+    d = np.asarray([a[s] - b[s] for s in seeds])
+    if len(d) < MIN_N:
+        return len(d), 0, math.nan, math.nan
+    mean, half = (float(x) for x in mean_ci(d))
+    if half == 0:  # every seed gives the same difference
+        return len(d), int(np.sign(mean)), mean, mean
+    lo, hi = mean - half, mean + half
+    return len(d), 1 if lo > 0 else -1 if hi < 0 else 0, lo, hi
+
+
+def _span(seeds: set[int]) -> str:
+    """``0-19`` for a run of consecutive seeds, else the seeds listed."""
+    s = sorted(seeds)
+    if s and s == list(range(s[0], s[-1] + 1)) and len(s) > 2:
+        return f"{s[0]}-{s[-1]}"
+    return ", ".join(map(str, s))
+
+
+def _best(cells: dict[tuple[Any, ...], dict[int, float]], question: tuple[Any, ...],
+          lower_is_better: bool) -> str:
+    """The kind with the best mean over the question's budgets and seeds ('-' if none)."""
+    means = {}
+    for kind in KINDS:
+        v = [x for k, per in cells.items() if k[:3] == question and k[4] == kind
+             for x in per.values()]
+        if v:
+            means[kind] = float(np.mean(v))
+    if not means:
+        return "-"
+    pick = min if lower_is_better else max
+    return pick(means, key=means.__getitem__)
+
+
+def replication(first: list[dict[str, Any]], second: list[dict[str, Any]],
+                metric: str = "spearman") -> list[dict[str, Any]]:
+    """Whether ``second`` (other seeds) orders the kinds as ``first`` does, within the CIs.
+
+    Args:
+        first: rows of the original run's ``metrics.csv`` (:func:`read_metrics`).
+        second: rows of the replication (the same config, other seeds).
+        metric: the score compared (``epic`` is a distance: lower is better, which only
+            changes ``best_*``; orderings are of the values).
+
+    Returns:
+        One row (:data:`REPLICATION_FIELDS`) per (task, teacher, ladder) that both runs hold:
+        the pair counts over budgets x pairs of kinds, each run's best kind, and the verdict.
+    """
+    a, b = _by_seed(first, metric), _by_seed(second, metric)
+    shared = set(a) & set(b)
+    out = []
+    for question in sorted({k[:3] for k in shared}):
+        counts = dict.fromkeys(("same", "reversed", "first_only", "second_only", "neither",
+                                "apart"), 0)
+        n_first, n_second, pairs = [], [], 0
+        for budget in sorted({k[3] for k in shared if k[:3] == question}):
+            kinds = [k for k in KINDS if (*question, budget, k) in shared]
+            for x, y in itertools.combinations(kinds, 2):
+                kx, ky = (*question, budget, x), (*question, budget, y)
+                n1, s1, lo1, hi1 = _order(a[kx], a[ky])
+                n2, s2, lo2, hi2 = _order(b[kx], b[ky])
+                n_first.append(n1)
+                n_second.append(n2)
+                pairs += 1
+                if s1 and s2:
+                    counts["same" if s1 == s2 else "reversed"] += 1
+                else:
+                    counts["first_only" if s1 else "second_only" if s2 else "neither"] += 1
+                if np.isfinite(lo1) and np.isfinite(lo2) and (hi1 < lo2 or hi2 < lo1):
+                    counts["apart"] += 1
+        n1, n2 = min(n_first, default=0), min(n_second, default=0)
+        if min(n1, n2) < MIN_N:
+            verdict = "n < 3"
+        elif counts["reversed"]:
+            verdict = "reversed"
+        elif counts["apart"]:
+            verdict = "size differs"
+        else:
+            verdict = "same ordering"
+        seeds = [{s for k, per in cells.items() if k[:3] == question for s in per}
+                 for cells in (a, b)]
+        out.append({"task": question[0], "teacher": question[1], "ladder": question[2],
+                    "metric": metric, "seeds_first": _span(seeds[0]),
+                    "seeds_second": _span(seeds[1]), "n_first": n1, "n_second": n2, "pairs": pairs,
+                    **counts, "best_first": _best(a, question, metric == "epic"),
+                    "best_second": _best(b, question, metric == "epic"), "verdict": verdict})
+    return out
+
+
+def replication_lines(rows: list[dict[str, Any]]) -> list[str]:
+    """One sentence per (task, teacher, question) of :func:`replication`'s rows."""
+    question = {"labels": "per label", "minutes": "per person-minute"}
+    lines = []
+    for r in rows:
+        first_seeds, second_seeds = f"seeds {r['seeds_first']}", f"seeds {r['seeds_second']}"
+        if r["verdict"] == "n < 3":
+            lines.append(f"- **{r['task']}, {r['teacher']}, {question[r['ladder']]}**: "
+                         f"n = {min(int(r['n_first']), int(r['n_second']))} < 3 seeds, "
+                         "no verdict.")
+            continue
+        ordered = int(r["same"]) + int(r["reversed"]) + int(r["first_only"])
+        lines.append(
+            f"- **{r['task']}, {r['teacher']}, {question[r['ladder']]}** ({r['metric']}): "
+            f"{r['verdict']}. Of {r['pairs']} budget x kind pairs, {ordered} are ordered on "
+            f"{first_seeds} (95 % CI of the paired difference excludes 0): {r['same']} the "
+            f"same way on {second_seeds}, {r['reversed']} reversed, {r['first_only']} not "
+            f"told apart there; {r['second_only']} ordered only on {second_seeds}; "
+            f"{r['apart']} with the two CIs of the difference apart. Best kind: "
+            f"{r['best_first']} on {first_seeds}, {r['best_second']} on {second_seeds}.")
+    return lines
+
+
+def _metrics(path: str) -> list[dict[str, Any]]:
+    p = Path(path)
+    return read_metrics(p / "metrics.csv" if p.is_dir() else p)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Command line: compare two runs' metrics and write ``replication.csv``."""
+    parser = argparse.ArgumentParser(
+        prog="python -m prefenvs.experiments.reward_learning_replication",
+        description="Does a reward_learning run on other seeds order the kinds the same way?")
+    parser.add_argument("first", help="the original run folder (or its metrics.csv)")
+    parser.add_argument("second", help="the replication's run folder (or its metrics.csv)")
+    parser.add_argument("--out", required=True, help="folder for replication.csv")
+    parser.add_argument("--metric", default="spearman", choices=["pair_accuracy",
+                                                                 "spearman", "epic"])
+    args = parser.parse_args(argv)
+    rows = replication(_metrics(args.first), _metrics(args.second), args.metric)
+    if not rows:
+        parser.error("the two runs share no (task, teacher, ladder, budget, kind) cell")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    write_csv(out / "replication.csv", rows, REPLICATION_FIELDS)
+    print("\n".join(replication_lines(rows)))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,106 @@
+"""The replication check of reward_learning: orderings of kinds compared across seed sets."""
+
+from __future__ import annotations
+
+import csv
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from prefenvs.experiments.reward_learning_replication import (
+    REPLICATION_FIELDS,
+    _order,
+    main,
+    replication,
+    replication_lines,
+)
+
+
+def _run(gaps: dict[str, float], seeds: range, noise: float = 0.01, ladder: str = "labels",
+         budgets: tuple[float, ...] = (10.0,)) -> list[dict]:
+    """Rows of a run: per seed a base score, each kind at base + its gap + noise."""
+    rng = np.random.default_rng(seeds.start)
+    out = []
+    for budget in budgets:
+        for seed in seeds:
+            base = 0.5 + 0.1 * rng.normal()
+            for kind, gap in gaps.items():
+                v = base + gap + (noise * rng.normal() if kind != "comparison" else 0.0)
+                out.append({"task": "T", "teacher": "oracle", "ladder": ladder,
+                            "budget": budget, "kind": kind, "seed": seed,
+                            "pair_accuracy": v, "spearman": v, "epic": 1 - v})
+    return out
+
+
+FIRST = {"comparison": 0.0, "rating": 0.2, "choice": 0.0}
+
+
+def test_the_same_ordering_on_other_seeds_replicates():
+    rows = replication(_run(FIRST, range(0, 20)), _run(FIRST, range(20, 40)))
+    (r,) = rows
+    assert r["verdict"] == "same ordering" and r["pairs"] == 3
+    # rating > comparison and rating > choice ordered on both; comparison vs choice in neither
+    assert (r["same"], r["reversed"], r["neither"], r["apart"]) == (2, 0, 1, 0)
+    assert r["best_first"] == r["best_second"] == "rating"
+    assert (r["seeds_first"], r["seeds_second"], r["n_first"]) == ("0-19", "20-39", 20)
+    # EPIC is a distance: the best kind is the lowest one, the ordering the same
+    (e,) = replication(_run(FIRST, range(0, 20)), _run(FIRST, range(20, 40)), "epic")
+    assert e["best_first"] == "rating" and e["verdict"] == "same ordering"
+
+
+def test_a_reversed_pair_and_a_gap_of_another_size_are_named():
+    reversed_ = {"comparison": 0.0, "rating": -0.2, "choice": 0.0}
+    (r,) = replication(_run(FIRST, range(0, 20)), _run(reversed_, range(20, 40)))
+    assert r["verdict"] == "reversed" and r["reversed"] == 2  # rating vs both others
+    assert r["best_second"] in {"comparison", "choice"}
+    smaller = {"comparison": 0.0, "rating": 0.05, "choice": 0.0}
+    (s,) = replication(_run(FIRST, range(0, 20)), _run(smaller, range(20, 40)))
+    assert s["verdict"] == "size differs" and s["reversed"] == 0 and s["apart"] >= 1
+    # a noisier replication that cannot tell the pair apart does not contradict it
+    noisy = _run(FIRST, range(20, 40))
+    for r in noisy:  # the gap of 0.2 with +-1 around it: a CI spanning 0 and 0.2
+        if r["kind"] == "rating":
+            r["spearman"] += 1.0 if r["seed"] % 2 else -1.0
+    (u,) = replication(_run(FIRST, range(0, 20)), noisy)
+    assert (u["verdict"], u["first_only"], u["apart"]) == ("same ordering", 2, 0)
+
+
+def test_no_verdict_below_three_seeds_and_only_shared_cells_count():
+    (r,) = replication(_run(FIRST, range(0, 20)), _run(FIRST, range(20, 22)))
+    assert r["verdict"] == "n < 3" and r["n_second"] == 2
+    assert "no verdict" in replication_lines([r])[0]
+    # the replication's other budget and ladder have no counterpart: not compared
+    other = _run(FIRST, range(20, 40), budgets=(10.0, 100.0)) + _run(
+        FIRST, range(20, 40), ladder="minutes")
+    (only,) = replication(_run(FIRST, range(0, 20)), other)
+    assert (only["ladder"], only["pairs"]) == ("labels", 3)
+
+
+def test_the_interval_of_the_paired_difference_is_scipys():
+    rng = np.random.default_rng(3)
+    a = {s: float(x) for s, x in enumerate(rng.normal(0.3, 1.0, 12))}
+    b = {s: float(x) for s, x in enumerate(rng.normal(0.0, 1.0, 12))}
+    n, sign, lo, hi = _order(a, b)
+    ci = stats.ttest_rel(list(a.values()), list(b.values())).confidence_interval(0.95)
+    assert n == 12 and (lo, hi) == pytest.approx((ci.low, ci.high))
+    assert sign == (1 if ci.low > 0 else -1 if ci.high < 0 else 0)
+
+
+def test_the_command_writes_the_csv(tmp_path, capsys):
+    from prefenvs.experiments.runs import write_csv
+
+    fields = ["task", "teacher", "kind", "ladder", "budget", "seed", "answers", "labels",
+              "person_seconds", "pair_accuracy", "spearman", "epic", "train_accuracy",
+              "seconds"]
+    for name, seeds in (("a", range(0, 10)), ("b", range(10, 20))):
+        (tmp_path / name).mkdir()
+        rows = [{**r, "answers": 10, "labels": 10, "person_seconds": 1.0,
+                 "train_accuracy": 1.0, "seconds": 1.0} for r in _run(FIRST, seeds)]
+        write_csv(tmp_path / name / "metrics.csv", rows, fields)
+    assert main([str(tmp_path / "a"), str(tmp_path / "b"), "--out", str(tmp_path / "o")]) == 0
+    with (tmp_path / "o" / "replication.csv").open() as fh:
+        (row,) = list(csv.DictReader(fh))
+    assert list(row) == REPLICATION_FIELDS and row["verdict"] == "same ordering"
+    assert "same ordering" in capsys.readouterr().out
+
