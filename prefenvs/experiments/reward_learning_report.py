@@ -221,14 +221,14 @@ def conclusions(rows: list[dict[str, Any]], tests: list[dict[str, Any]],
                 metric: str = "spearman", bound: float = 0.05) -> list[str]:
     """One sentence per question and task, from the tests on ``metric``.
 
-    Which kind teaches most per label, which per person-minute, per teacher (whether the
-    teacher's noise changes the answer).
+    Which kind teaches most per label, which per person-minute, per teacher, and whether the
+    teacher's noise changes the answer (the same best kind under every teacher or not).
     """
     lines = []
     cells = _cell_rows(rows)
     for task in sorted({r["task"] for r in rows}):
         for which, question in (("labels", "per label"), ("minutes", "per person-minute")):
-            per_teacher = []
+            per_teacher, winners = [], set()
             for teacher in sorted({r["teacher"] for r in rows if r["task"] == task}):
                 means: dict[str, float] = {}
                 for kind in KINDS:
@@ -240,6 +240,7 @@ def conclusions(rows: list[dict[str, Any]], tests: list[dict[str, Any]],
                 if not means:
                     continue
                 best = max(means, key=means.get)  # type: ignore[arg-type]
+                winners.add(best)
                 mine_t = [t for t in tests if t["task"] == task and t["teacher"] == teacher
                           and t["ladder"] == which and t["metric"] == metric]
                 counts = {v: sum(t["verdict"] == v for t in mine_t)
@@ -252,6 +253,11 @@ def conclusions(rows: list[dict[str, Any]], tests: list[dict[str, Any]],
                     f"{counts['undecided']} undecided"
                     + (f", {counts['n < 3']} with n < 3" if counts["n < 3"] else "") + ")")
             if per_teacher:
+                same = ("" if len(per_teacher) < 2 else
+                        f" The same kind under all {len(per_teacher)} teachers."
+                        if len(winners) == 1 else
+                        f" It changes with the teacher ({len(winners)} kinds).")
                 lines.append(f"- **{task}, {question}**: the kind with the highest held-out "
-                             f"{metric} is, per teacher, " + "; ".join(per_teacher) + ".")
+                             f"{metric} is, per teacher, " + "; ".join(per_teacher) + "."
+                             + same)
     return lines

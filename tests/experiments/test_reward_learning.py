@@ -107,6 +107,19 @@ def test_paired_tests_tell_apart_show_equivalence_and_refuse_n_below_3():
     assert "n = 2 < 3: no CI" in table and "[" not in table.split("\n", 2)[2]
 
 
+def test_conclusions_say_whether_the_best_kind_changes_with_the_teacher():
+    from prefenvs.experiments.reward_learning_report import conclusions
+
+    oracle = _rows(0.2, 10)
+    noisy = [{**r, "teacher": "noisy"} for r in _rows(-0.2, 10)]
+    (line,) = [c for c in conclusions(oracle + noisy, paired_tests(oracle + noisy))]
+    assert "oracle: rating" in line and "noisy: comparison" in line
+    assert line.endswith("It changes with the teacher (2 kinds).")
+    (same,) = conclusions(oracle + [{**r, "teacher": "noisy"} for r in oracle],
+                          paired_tests(oracle))
+    assert same.endswith("The same kind under all 2 teachers.")
+
+
 def test_tiny_run_end_to_end_writes_its_files_and_resumes(tmp_path):
     kind = experiment_kind("reward_learning")
     config = _tiny()
