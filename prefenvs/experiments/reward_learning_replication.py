@@ -22,8 +22,9 @@ differs beyond both runs' uncertainty, even with the same sign). A question repl
 (``same ordering``) when no pair is reversed or apart; ``reversed`` when some pair is
 reversed; ``size differs`` otherwise. No verdict below 3 seeds in either run (``n < 3``).
 
-``python -m prefenvs.experiments.reward_learning_replication FIRST SECOND --out DIR`` (run
-folders or their ``metrics.csv``) writes ``DIR/replication.csv`` and prints the sentences.
+``python -m prefenvs.experiments.reward_learning_replication FIRST SECOND --out DIR
+[--metric spearman pair_accuracy epic]`` (run folders or their ``metrics.csv``) writes
+``DIR/replication.csv`` (one row per metric and question) and prints the sentences.
 """
 
 from __future__ import annotations
@@ -188,10 +189,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("first", help="the original run folder (or its metrics.csv)")
     parser.add_argument("second", help="the replication's run folder (or its metrics.csv)")
     parser.add_argument("--out", required=True, help="folder for replication.csv")
-    parser.add_argument("--metric", default="spearman", choices=["pair_accuracy",
-                                                                 "spearman", "epic"])
+    parser.add_argument("--metric", nargs="+", default=["spearman"],
+                        choices=["pair_accuracy", "spearman", "epic"],
+                        help="the scores compared (default: spearman)")
     args = parser.parse_args(argv)
-    rows = replication(_metrics(args.first), _metrics(args.second), args.metric)
+    first, second = _metrics(args.first), _metrics(args.second)
+    rows = [r for metric in args.metric for r in replication(first, second, metric)]
     if not rows:
         parser.error("the two runs share no (task, teacher, ladder, budget, kind) cell")
     out = Path(args.out)

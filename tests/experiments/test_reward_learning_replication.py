@@ -98,9 +98,12 @@ def test_the_command_writes_the_csv(tmp_path, capsys):
         rows = [{**r, "answers": 10, "labels": 10, "person_seconds": 1.0,
                  "train_accuracy": 1.0, "seconds": 1.0} for r in _run(FIRST, seeds)]
         write_csv(tmp_path / name / "metrics.csv", rows, fields)
-    assert main([str(tmp_path / "a"), str(tmp_path / "b"), "--out", str(tmp_path / "o")]) == 0
+    assert main([str(tmp_path / "a"), str(tmp_path / "b"), "--out", str(tmp_path / "o"),
+                 "--metric", "spearman", "epic"]) == 0
     with (tmp_path / "o" / "replication.csv").open() as fh:
-        (row,) = list(csv.DictReader(fh))
-    assert list(row) == REPLICATION_FIELDS and row["verdict"] == "same ordering"
+        rows = list(csv.DictReader(fh))
+    assert list(rows[0]) == REPLICATION_FIELDS
+    assert [(r["metric"], r["verdict"]) for r in rows] == [("spearman", "same ordering"),
+                                                           ("epic", "same ordering")]
     assert "same ordering" in capsys.readouterr().out
 
