@@ -1,12 +1,13 @@
 # The reward_learning experiment (configs/reward_learning.yaml) at a medium size for 2 shared
-# CPU cores: Pendulum-v1 with all six B-Pref teachers and MO-ButtonPress with the oracle and
-# noisy teachers; budgets of 10, 100 and 1,000 answers and 10 person-minutes; seeds 0-19
-# (640 cells of 4 fits, about 40 minutes of one core here); the pools, ensemble and bounded fit
-# of configs/reward_learning_2core.yaml. Cut from configs/reward_learning.yaml to finish here
-# in the time we had (a cell took ~5 s at a load of 4 on 2 cores; 8 budgets ~8 s): text (a
-# text cell takes minutes in the offline parser), Reacher-v5 and the corridor, the mistake,
-# skip, myopic and equal teachers on MO-ButtonPress, the budgets 30 and 300 answers and 2, 30
-# and 100 person-minutes. docs/reward_learning.md says what ran.
+# CPU cores: Pendulum-v1 with all six B-Pref teachers, MO-ButtonPress and Reacher-v5 (SAC at
+# 1,000 and 3,000 steps) with the oracle and noisy teachers; budgets of 10, 100 and 1,000
+# answers and 10 person-minutes; seeds 0-19 (800 cells of 4 fits; about 3.5 s a cell at a load
+# of 4 on 2 cores, 47 minutes of wall time here); the pools, ensemble and bounded fit of
+# configs/reward_learning_2core.yaml. Cut from configs/reward_learning.yaml to finish here in
+# the time we had (8 budgets took ~7 s a cell): text (a text cell takes minutes in the offline
+# parser), the corridor, the mistake, skip, myopic and equal teachers on MO-ButtonPress and
+# Reacher, the budgets 30 and 300 answers and 2, 30 and 100 person-minutes.
+# docs/reward_learning.md says what ran.
 experiment: reward_learning
 tasks:
   - env_id: Pendulum-v1
@@ -25,6 +26,12 @@ tasks:
       - {kind: expert, noise: 1.0}
       - {kind: expert, noise: 0.3}
       - {kind: expert, noise: 0.1}
+  - env_id: Reacher-v5                # MuJoCo, closed-form reward for EPIC
+    teachers: [oracle, noisy]
+    behaviours:
+      - {kind: random}
+      - {kind: sac, steps: 1000}
+      - {kind: sac, steps: 3000}       # configs/reward_learning.yaml: 2,000, 5,000, 15,000
 kinds: [comparison, rating, choice, ranking]
 teachers: [oracle, noisy, mistake, skip, myopic, equal]
 budgets: [10, 100, 1000]

@@ -1,7 +1,8 @@
 # The replication check of configs/reward_learning_medium.yaml: its oracle rows on seeds the
-# medium run never used (20-39), everything else the same (the same cached pools). The
-# ordering of the kinds per task and question is compared with seeds 0-19 by
-# prefenvs.experiments.reward_learning_report.replication (docs/reward_learning.md).
+# medium run never used (20-39), on Pendulum-v1 and MO-ButtonPress (Reacher-v5 is not
+# replicated), everything else the same (the same cached pools). The ordering of the kinds
+# per task and question is compared with seeds 0-19 by
+# prefenvs.experiments.reward_learning_replication (docs/reward_learning.md).
 experiment: reward_learning
 tasks:
   - env_id: Pendulum-v1

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -107,3 +108,26 @@ def test_the_command_writes_the_csv(tmp_path, capsys):
                                                            ("epic", "same ordering")]
     assert "same ordering" in capsys.readouterr().out
 
+
+
+def test_committed_replication_matches_the_docs():
+    """docs/results/reward_learning/replication.csv and the docs' sentences come from the
+    committed metrics of both seed sets."""
+    from prefenvs.experiments.reward_learning_report import read_metrics
+
+    root = Path(__file__).resolve().parents[2]
+    results = root / "docs" / "results" / "reward_learning"
+    first = read_metrics(results / "metrics.csv")
+    second = read_metrics(results / "replication" / "metrics.csv")
+    with (results / "replication.csv").open() as fh:
+        saved = list(csv.DictReader(fh))
+    metrics = list(dict.fromkeys(s["metric"] for s in saved))
+    assert "spearman" in metrics
+    rows = [r for m in metrics for r in replication(first, second, m)]
+    assert [{k: s[k] for k in ("task", "teacher", "ladder", "metric", "pairs", "same",
+                               "reversed", "verdict")} for s in saved] == [
+        {k: str(r[k]) for k in ("task", "teacher", "ladder", "metric", "pairs", "same",
+                                "reversed", "verdict")} for r in rows]
+    page = (root / "docs" / "reward_learning.md").read_text()
+    for line in replication_lines(rows):
+        assert line in page

@@ -18,6 +18,7 @@ tasks:
   - -16.2736044
   - 0.0
   seconds_per_step: null
+  teachers: null
 - env_id: prefenvs/MO-ButtonPress-v0
   weights:
   - 0.6
@@ -41,6 +42,28 @@ tasks:
     noise: 0.1
   rating_range: null
   seconds_per_step: 0.04
+  teachers:
+  - oracle
+  - noisy
+- env_id: Reacher-v5
+  weights: null
+  env_kwargs: {}
+  env_imports: []
+  behaviours:
+  - kind: random
+    steps: 0
+    noise: 0.0
+  - kind: sac
+    steps: 1000
+    noise: 0.0
+  - kind: sac
+    steps: 3000
+    noise: 0.0
+  rating_range: null
+  seconds_per_step: null
+  teachers:
+  - oracle
+  - noisy
 kinds:
 - comparison
 - rating
@@ -48,12 +71,17 @@ kinds:
 - ranking
 teachers:
 - oracle
+- noisy
+- mistake
+- skip
+- myopic
+- equal
 budgets:
 - 10
 - 100
 - 1000
 person_minutes:
-- 20.0
+- 10.0
 seeds:
 - 0
 - 1
@@ -65,6 +93,16 @@ seeds:
 - 7
 - 8
 - 9
+- 10
+- 11
+- 12
+- 13
+- 14
+- 15
+- 16
+- 17
+- 18
+- 19
 feedback_k: 4
 rating_classes: 5
 pool:
@@ -102,5 +140,5 @@ times:
 alpha: 0.05
 equivalence_bound: 0.05
 cache_dir: runs/rl_pools
-workers: 2
+workers: 1
 torch_threads: 1
