@@ -1,12 +1,12 @@
 # The reward_learning experiment (configs/reward_learning.yaml) at a medium size for 2 shared
-# CPU cores: Pendulum-v1 with all six B-Pref teachers, MO-ButtonPress and Reacher-v5 (SAC at
+# CPU cores: Pendulum-v1 and MO-ButtonPress with all six B-Pref teachers, Reacher-v5 (SAC at
 # 1,000 and 3,000 steps) with the oracle and noisy teachers; budgets of 10, 100 and 1,000
-# answers and 10 person-minutes; seeds 0-19 (800 cells of 4 fits; about 3.5 s a cell at a load
-# of 4 on 2 cores, 47 minutes of wall time here); the pools, ensemble and bounded fit of
+# answers and 10 person-minutes; seeds 0-19 (1,120 cells of 4 fits; about 3.6 s a cell at a
+# load of 4 on 2 cores, 63 minutes of wall time here); the pools, ensemble and bounded fit of
 # configs/reward_learning_2core.yaml. Cut from configs/reward_learning.yaml to finish here in
 # the time we had (8 budgets took ~7 s a cell): text (a text cell takes minutes in the offline
-# parser), the corridor, the mistake, skip, myopic and equal teachers on MO-ButtonPress and
-# Reacher, the budgets 30 and 300 answers and 2, 30 and 100 person-minutes.
+# parser), the corridor, the mistake, skip, myopic and equal teachers on Reacher, the budgets
+# 30 and 300 answers and 2, 30 and 100 person-minutes.
 # docs/reward_learning.md says what ran.
 experiment: reward_learning
 tasks:
@@ -20,7 +20,6 @@ tasks:
     weights: [0.6, 0.3, 0.1]
     env_kwargs: {max_episode_steps: 150}
     seconds_per_step: 0.04
-    teachers: [oracle, noisy]          # the other four: see the head of this file
     behaviours:
       - {kind: random}
       - {kind: expert, noise: 1.0}

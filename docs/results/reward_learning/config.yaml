@@ -42,9 +42,7 @@ tasks:
     noise: 0.1
   rating_range: null
   seconds_per_step: 0.04
-  teachers:
-  - oracle
-  - noisy
+  teachers: null
 - env_id: Reacher-v5
   weights: null
   env_kwargs: {}
