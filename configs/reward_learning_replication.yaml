@@ -1,6 +1,6 @@
 # The replication check of configs/reward_learning_medium.yaml: its oracle rows on seeds the
-# medium run never used (20-39), on Pendulum-v1 and MO-ButtonPress (Reacher-v5 is not
-# replicated), everything else the same (the same cached pools). The ordering of the kinds
+# medium run never used (20-39), on its three tasks, everything else the same (the same
+# cached pools). The ordering of the kinds
 # per task and question is compared with seeds 0-19 by
 # prefenvs.experiments.reward_learning_replication (docs/reward_learning.md).
 experiment: reward_learning
@@ -20,6 +20,11 @@ tasks:
       - {kind: expert, noise: 1.0}
       - {kind: expert, noise: 0.3}
       - {kind: expert, noise: 0.1}
+  - env_id: Reacher-v5
+    behaviours:
+      - {kind: random}
+      - {kind: sac, steps: 1000}
+      - {kind: sac, steps: 3000}
 kinds: [comparison, rating, choice, ranking]
 teachers: [oracle]
 budgets: [10, 100, 1000]

@@ -43,6 +43,23 @@ tasks:
   rating_range: null
   seconds_per_step: 0.04
   teachers: null
+- env_id: Reacher-v5
+  weights: null
+  env_kwargs: {}
+  env_imports: []
+  behaviours:
+  - kind: random
+    steps: 0
+    noise: 0.0
+  - kind: sac
+    steps: 1000
+    noise: 0.0
+  - kind: sac
+    steps: 3000
+    noise: 0.0
+  rating_range: null
+  seconds_per_step: null
+  teachers: null
 kinds:
 - comparison
 - rating
