@@ -67,6 +67,7 @@ def run_one(learner: str, seed: int, args: argparse.Namespace) -> list[dict[str,
     from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.evaluation import evaluate_policy
+    from stable_baselines3.common.logger import Logger
     from stable_baselines3.common.monitor import Monitor
 
     import prefenvs  # noqa: F401  (registers prefenvs/ ids)
@@ -100,6 +101,7 @@ def run_one(learner: str, seed: int, args: argparse.Namespace) -> list[dict[str,
                         max_feedback=args.labels, reward_batch=args.batch,
                         num_interact=args.interact, segment_len=25, unsup_steps=0,
                         reward_hidden=(64, 64, 64), reward_max_epochs=50, **_ppo_kwargs(seed))
+    model.set_logger(Logger(folder=None, output_formats=[]))  # no SB3-<date> folder in /tmp
     model.learn(args.steps, callback=Evaluate())
     return rows
 

@@ -253,13 +253,15 @@ def _train_one(data: dict[str, Any], task_index: int, kind: str, budget: int, se
     start = time.perf_counter()
     if kind == "sac":
         core, precision = sac.pop("sac_core"), sac.pop("sac_precision")
+        logger = run_logger(Path(out_dir) / "logs" / name, verbose)  # as every run's
         if config.learner == "prefppo":
             model: Any = train_ppo_baseline(config.ppo, lambda: _make_env(task, seed),
                                             config.total_timesteps, seed, 0,
-                                            config.sac.device)[0]
+                                            config.sac.device, logger=logger)[0]
         else:
             model = FastSAC("MlpPolicy", env, **sac, policy_kwargs={"net_arch": net_arch},
                             core=core, precision=precision, seed=seed, verbose=0)
+            model.set_logger(logger)
             model.learn(config.total_timesteps)
         ret = _evaluate(lambda o: model.predict(o, deterministic=True)[0], eval_env,
                         config.eval_episodes, 20_000 + seed)

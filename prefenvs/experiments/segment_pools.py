@@ -258,15 +258,19 @@ def make_pool(env_id: str, behaviours: list[BehaviourConfig], settings: PoolSett
 
 def _sac(env_id: str, weights: list[float] | None, env_kwargs: dict[str, Any],
          env_imports: list[str] | tuple[str, ...], settings: PoolSettings, seed: int) -> Any:
+    from stable_baselines3.common.logger import Logger
+
     from agents.common.fast_sac import FastSAC
 
     env = make_env(env_id, weights, env_kwargs, env_imports)
     env.reset(seed=seed)
-    return FastSAC("MlpPolicy", env, learning_rate=settings.sac_learning_rate,
-                   learning_starts=settings.sac_learning_starts,
-                   batch_size=settings.sac_batch_size, buffer_size=100_000,
-                   policy_kwargs={"net_arch": list(settings.sac_net_arch)}, seed=seed,
-                   device="cpu", verbose=0)
+    model = FastSAC("MlpPolicy", env, learning_rate=settings.sac_learning_rate,
+                    learning_starts=settings.sac_learning_starts,
+                    batch_size=settings.sac_batch_size, buffer_size=100_000,
+                    policy_kwargs={"net_arch": list(settings.sac_net_arch)}, seed=seed,
+                    device="cpu", verbose=0)
+    model.set_logger(Logger(folder=None, output_formats=[]))  # no SB3-<date> folder in /tmp
+    return model
 
 
 def load_pool(cache_dir: str | Path, env_id: str, behaviours: list[BehaviourConfig],
