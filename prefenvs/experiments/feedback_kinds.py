@@ -467,7 +467,8 @@ def run_feedback_kinds(config: FeedbackKindsConfig, out_dir: str | Path, verbose
         "# Feedback kinds: normalized return per query and per person-second", "",
         f"- tasks {[t.env_id for t in config.tasks]}; kinds {config.kinds}; budgets "
         f"{config.budgets} queries in {config.rounds} rounds; seeds {config.seeds}; "
-        f"{config.total_timesteps} env steps per run, the same SAC",
+        f"{config.total_timesteps} env steps per run, the same "
+        f"{'PPO' if config.learner == 'prefppo' else 'SAC'}",
         f"- teacher: scripted `{config.teacher.preset}` for every segment kind (MOSAIC's "
         f"multi-objective teacher for text); {config.feedback_k} segments per choice or "
         f"ranking, {config.rating_classes} rating classes",
