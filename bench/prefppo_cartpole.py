@@ -128,10 +128,10 @@ def cmd_run(args: argparse.Namespace) -> None:
                   f"({rows[-1]['seconds']:.0f} s, {rows[-1]['labels']} labels)", flush=True)
 
 
-def _finals(path: str) -> dict[str, dict[int, dict[str, float]]]:
-    """learner -> seed -> the row of its last evaluation."""
+def _finals(path: str, at: int | None = None) -> dict[str, dict[int, dict[str, float]]]:
+    """learner -> seed -> the row of its last evaluation (the last at or before step ``at``)."""
     with open(path) as f:
-        rows = list(csv.DictReader(f))
+        rows = [r for r in csv.DictReader(f) if at is None or int(r["timestep"]) <= at]
     out: dict[str, dict[int, dict[str, float]]] = {}
     for r in rows:
         seeds = out.setdefault(r["learner"], {})
@@ -214,21 +214,14 @@ def ablation_rows(variants: list[str], at: int) -> list[dict[str, Any]]:
     for spec in variants:
         name, _, rest = spec.partition("=")
         path, _, learner = rest.rpartition(":")
-        with open(path) as f:
-            mine = [r for r in csv.DictReader(f) if r["learner"] == learner
-                    and int(r["timestep"]) <= at]
-        if not mine:
+        last = _finals(path, at).get(learner)
+        if not last:
             raise ValueError(f"{path} has no {learner!r} evaluation at or before step {at}")
-        last: dict[int, dict[str, str]] = {}
-        for r in mine:
-            seed = int(r["seed"])
-            if seed not in last or int(r["timestep"]) >= int(last[seed]["timestep"]):
-                last[seed] = r
-        values = [float(r["eval_return"]) for r in last.values()]
+        values = [r["eval_return"] for r in last.values()]
         mean, half = _ci(values)
         rows.append({"variant": name, "seeds": len(values),
                      "env_steps": max(int(r["timestep"]) for r in last.values()),
-                     "labels": max(int(float(r["labels"])) for r in last.values()),
+                     "labels": max(int(r["labels"]) for r in last.values()),
                      "return_mean": round(mean, 1),
                      "return_ci95": round(half, 1) if len(values) >= 3 else "n < 3",
                      "reached_450": f"{sum(v >= 450 for v in values)}/{len(values)}"})
