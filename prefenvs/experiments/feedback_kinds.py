@@ -15,15 +15,18 @@ The budgets are query counts, asked in ``rounds`` equal rounds (``reward_batch =
 rounds``), so every budget spreads its queries over the same env steps. The final evaluation
 return (deterministic policy, true scalar reward) is normalized per task as
 (R - R_random) / (R_sac - R_random), with R_sac the mean over seeds of SAC's and R_random of
-uniform random actions' returns on the same evaluation episodes. Person-seconds are modelled
+uniform random actions' returns on the same evaluation episodes; a task with a known best
+return (``max_return``, e.g. CartPole's 500) is normalized against it instead, and trains no
+baseline. Person-seconds are modelled
 per answer (:class:`KindTimes`); when people label (teacher ids ``human:...`` in
 ``labels.sqlite``) the summary also gives their measured median seconds per answer of each
 kind (:func:`measured_seconds`).
 
 ``prefenvs run configs/feedback_kinds.yaml --out DIR`` writes ``config.yaml``,
-``labels.sqlite``, ``metrics.csv`` (one row per run), ``table.md`` (per task, kind and budget:
-n, mean normalized return with its 95 % CI, person-seconds; rank-sum tests of each kind against
-comparisons at every budget), ``normalized_return.png`` (against queries and against
+``labels.sqlite``, ``metrics.csv`` (one row per run), ``tests.csv`` and ``table.md`` (per task,
+kind and budget: n, mean normalized return with its 95 % CI, person-seconds; each kind against
+comparisons at the same budget, paired by seed: the difference with its CI, paired t with
+Holm's correction, TOST within ``equivalence_bound``), ``normalized_return.png`` (against queries and against
 person-seconds) and ``summary.md``. A re-run into DIR resumes: finished runs are kept, the
 others continue from their last checkpoint and ask again what they asked since, answered from
 ``labels.sqlite``, so that no query is asked twice (:mod:`prefenvs.experiments.checkpoints`).
@@ -64,10 +67,11 @@ from prefenvs.experiments.runs import (
     write_csv,
     write_summary,
 )
-from prefenvs.experiments.stats import MIN_N, compare_samples, mean_ci, too_small
+from prefenvs.experiments.stats import MIN_N, holm, mean_ci, paired_difference, too_small, verdict
 
-__all__ = ["FeedbackKindsConfig", "FeedbackTaskConfig", "KindTimes", "KINDS",
-           "measured_seconds", "query_seconds", "run_feedback_kinds"]
+__all__ = ["FeedbackKindsConfig", "FeedbackTaskConfig", "KindTimes", "KINDS", "TEST_FIELDS",
+           "feedback_table", "kind_tests", "measured_seconds", "query_seconds",
+           "run_feedback_kinds"]
 
 Kind = Literal["comparison", "rating", "choice", "ranking", "text"]
 KINDS: tuple[str, ...] = ("comparison", "rating", "choice", "ranking", "text")
@@ -138,6 +142,11 @@ class FeedbackTaskConfig(StrictModel):
     adaptive scale (the returns seen so far)."""
     seconds_per_step: float | None = Field(None, gt=0)
     """Seconds a person watches per env step; None: the env's ``dt`` (else 0.05)."""
+    max_return: float | None = None
+    """The task's best return where it is known (CartPole-v1: 500). Set, returns are
+    normalized against it, (R - R_random) / (max_return - R_random), and no true-reward
+    baseline (``sac``) is trained: a ceiling does not vary from seed to seed as a baseline
+    learner does. None: the mean true-reward baseline's return is the normalizer."""
 
 
 class FeedbackKindsConfig(StrictModel):
@@ -175,6 +184,9 @@ class FeedbackKindsConfig(StrictModel):
     workers: int | None = Field(None, ge=1)
     torch_threads: int = Field(1, ge=1)
     checkpoint_rounds: int = Field(1, ge=1)
+    equivalence_bound: float = Field(0.1, gt=0)
+    """TOST bound on the paired difference in normalized return of a kind against comparisons
+    (``tests.csv``): within it, a kind is called equivalent."""
 
     @model_validator(mode="after")
     def _check(self) -> FeedbackKindsConfig:
@@ -230,6 +242,19 @@ def _evaluate(policy: Any, env: Any, episodes: int, seed: int) -> float:
     return float(np.mean(totals))
 
 
+def _random_return(task: FeedbackTaskConfig, episodes: int, seed: int) -> float:
+    """Mean true return of uniform random actions on the seed's evaluation episodes."""
+    eval_env = _make_env(task, seed + 10_000)
+    rng = np.random.default_rng(seed)
+    space = eval_env.action_space
+    discrete = hasattr(space, "n")  # uniform random actions, discrete or Box
+    ret = _evaluate((lambda o: int(space.start + rng.integers(space.n))) if discrete else
+                    (lambda o: rng.uniform(space.low, space.high).astype(space.dtype)),
+                    eval_env, episodes, 20_000 + seed)
+    eval_env.close()
+    return ret
+
+
 def _train_one(data: dict[str, Any], task_index: int, kind: str, budget: int, seed: int,
                out_dir: str, verbose: int) -> dict[str, Any]:
     import torch as th
@@ -265,12 +290,7 @@ def _train_one(data: dict[str, Any], task_index: int, kind: str, budget: int, se
             model.learn(config.total_timesteps)
         ret = _evaluate(lambda o: model.predict(o, deterministic=True)[0], eval_env,
                         config.eval_episodes, 20_000 + seed)
-        rng = np.random.default_rng(seed)
-        space = eval_env.action_space
-        discrete = hasattr(space, "n")  # uniform random actions, discrete or Box
-        rand = _evaluate((lambda o: int(space.start + rng.integers(space.n))) if discrete else
-                         (lambda o: rng.uniform(space.low, space.high).astype(space.dtype)),
-                         eval_env, config.eval_episodes, 20_000 + seed)
+        rand = _random_return(task, config.eval_episodes, seed)
         result = {**base, "queries": 0, "labels": 0, "eval_return": ret, "random_return": rand,
                   "seconds": time.perf_counter() - start}
         checkpoint.finish(result)
@@ -407,8 +427,8 @@ def measured_seconds(store: str | Path, teacher_prefix: str = "human:") -> dict[
 def _runs(config: FeedbackKindsConfig) -> list[tuple[int, str, int, int]]:
     runs = []
     for ti, task in enumerate(config.tasks):
-        for seed in config.seeds:
-            runs.append((ti, "sac", 0, seed))
+        if task.max_return is None:  # the baseline is the normalizer
+            runs.extend((ti, "sac", 0, seed) for seed in config.seeds)
         for kind in config.kinds:
             if kind == "text" and task.weights is None:
                 continue  # text needs named objectives
@@ -439,6 +459,10 @@ def run_feedback_kinds(config: FeedbackKindsConfig, out_dir: str | Path, verbose
         page.close()
     refs = {}
     for task in config.tasks:  # the task's mean over seeds: one scale for every run
+        if task.max_return is not None:
+            refs[task.env_id] = {"eval_return": task.max_return, "random_return": float(
+                np.mean([_random_return(task, config.eval_episodes, s) for s in config.seeds]))}
+            continue
         sac = [r for r in results if r["kind"] == "sac" and r["task"] == task.env_id]
         refs[task.env_id] = {"eval_return": float(np.mean([r["eval_return"] for r in sac])),
                              "random_return": float(np.mean([r["random_return"] for r in sac]))}
@@ -459,7 +483,9 @@ def run_feedback_kinds(config: FeedbackKindsConfig, out_dir: str | Path, verbose
     write_csv(out / "metrics.csv", rows,
               ["task", "kind", "budget", "seed", "queries", "labels", "person_seconds",
                "eval_return", "normalized_return", "sac_return", "random_return", "seconds"])
-    table = feedback_table(rows, config)
+    tests = kind_tests(rows, config.equivalence_bound)
+    write_csv(out / "tests.csv", tests, TEST_FIELDS)
+    table = feedback_table(rows, config, tests)
     (out / "table.md").write_text(table)
     _figure(rows, config, out / "normalized_return.png")
     measured = measured_seconds(out / "labels.sqlite")
@@ -479,7 +505,7 @@ def run_feedback_kinds(config: FeedbackKindsConfig, out_dir: str | Path, verbose
         "- measured seconds per answer (people in labels.sqlite): " + (
             ", ".join(f"{k} {v:.1f}" for k, v in sorted(measured.items())) or "none"),
         "", table, "",
-        "Files: `config.yaml`, `labels.sqlite`, `metrics.csv`, `table.md`, "
+        "Files: `config.yaml`, `labels.sqlite`, `metrics.csv`, `tests.csv`, `table.md`, "
         "`normalized_return.png`, `summary.md`.", ""]
     write_summary(out / "summary.md", lines)
     if verbose >= 1:
@@ -487,15 +513,54 @@ def run_feedback_kinds(config: FeedbackKindsConfig, out_dir: str | Path, verbose
     return out
 
 
-def feedback_table(rows: list[dict[str, Any]], config: FeedbackKindsConfig) -> str:
-    """Markdown: per task, kind and budget, n, mean normalized return [95 % CI], person-s, p.
+TEST_FIELDS = ["task", "budget", "kind", "n", "mean_diff", "ci_low", "ci_high", "p", "p_holm",
+               "verdict", "p_tost", "bound"]
+"""Columns of ``tests.csv``."""
 
-    p: two-sided Wilcoxon rank-sum of the kind's normalized returns against the comparisons'
-    at the same budget (``prefenvs.experiments.stats``); per person-second, ``norm/h`` is the
-    mean normalized return per hour of modelled labelling.
+
+def kind_tests(rows: list[dict[str, Any]], bound: float, alpha: float = 0.05
+               ) -> list[dict[str, Any]]:
+    """Each kind against comparisons at the same task and budget, paired by seed.
+
+    The seed fixes the env, the teacher's noise and the initial networks of both runs, so the
+    per-seed difference in normalized return is the unit: its mean and 95 % CI, the paired t
+    p, Holm's p over all of the run's tests, TOST against +-``bound`` and the verdict
+    (:func:`prefenvs.experiments.stats.paired_difference`, :func:`~.stats.verdict`).
     """
+    cells: dict[tuple[str, int, str], dict[int, float]] = {}
+    for r in rows:
+        cells.setdefault((r["task"], r["budget"], r["kind"]), {})[r["seed"]] = \
+            float(r["normalized_return"])
+    out = []
+    for (task, budget, kind), mine in cells.items():
+        base = cells.get((task, budget, "comparison"))
+        if kind == "comparison" or base is None:
+            continue
+        seeds = sorted(s for s in mine if s in base and np.isfinite(mine[s])
+                       and np.isfinite(base[s]))
+        out.append({"task": task, "budget": budget, "kind": kind,
+                    **paired_difference([mine[s] - base[s] for s in seeds], bound),
+                    "p_holm": math.nan, "verdict": "", "bound": bound})
+    for r, ph in zip(out, holm([r["p"] for r in out]), strict=True):
+        r["p_holm"] = ph
+        r["verdict"] = verdict(r["mean_diff"], ph, r["p_tost"], r["n"], alpha=alpha)
+    return out
+
+
+def feedback_table(rows: list[dict[str, Any]], config: FeedbackKindsConfig,
+                   tests: list[dict[str, Any]] | None = None) -> str:
+    """Markdown: per task, kind and budget, n, mean normalized return [95 % CI], person-s and
+    the paired test against comparisons (:func:`kind_tests`).
+
+    ``vs comparison``: the mean per-seed difference [95 % CI], Holm's p and the verdict
+    (TOST within +-``equivalence_bound`` for ``equivalent``); per person-second, ``norm/h``
+    is the mean normalized return per hour of modelled labelling.
+    """
+    tests = kind_tests(rows, config.equivalence_bound) if tests is None else tests
+    found = {(t["task"], t["budget"], t["kind"]): t for t in tests}
     lines = ["| task | kind | budget | n | normalized return [95 % CI] | person-s | "
-             "norm/h | p vs comparison |", "|---|---|---|---|---|---|---|---|"]
+             "norm/h | vs comparison: difference [95 % CI], Holm p |",
+             "|---|---|---|---|---|---|---|---|"]
     for task in config.tasks:
         for kind in config.kinds:
             for budget in config.budgets:
@@ -506,19 +571,19 @@ def feedback_table(rows: list[dict[str, Any]], config: FeedbackKindsConfig) -> s
                 v = np.array([r["normalized_return"] for r in mine], dtype=float)
                 mean, half = (float(x) for x in mean_ci(v))
                 secs = float(np.mean([r["person_seconds"] for r in mine]))
-                base = [r["normalized_return"] for r in rows if r["task"] == task.env_id
-                        and r["kind"] == "comparison" and r["budget"] == budget]
-                if kind == "comparison" or not base:
-                    p = ""
-                elif min(len(v), len(base)) < MIN_N:
-                    p = too_small(min(len(v), len(base)))
+                t = found.get((task.env_id, budget, kind))
+                if t is None:
+                    versus = ""
+                elif t["n"] < MIN_N:
+                    versus = too_small(t["n"])
                 else:
-                    p = f"{compare_samples(v, base, 'ranksums')[1]:.2f}"
+                    versus = (f"{t['mean_diff']:+.2f} [{t['ci_low']:+.2f}, {t['ci_high']:+.2f}]"
+                              f", p {t['p_holm']:.2g}: {t['verdict']}")
                 ci = f"[{mean - half:.2f}, {mean + half:.2f}]" if np.isfinite(half) \
                     else f"({too_small(len(v))})"
                 lines.append(f"| {task.env_id} | {kind} | {budget} | {len(v)} | {mean:.2f} "
                              f"{ci} | {secs:.0f} | {3600 * mean / secs if secs else 0:.2f} | "
-                             f"{p} |")
+                             f"{versus} |")
     return "\n".join(lines) + "\n"
 
 

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from prefenvs.experiments.runs import pyplot, save_figure
-from prefenvs.experiments.stats import mean_ci
+from prefenvs.experiments.stats import holm, mean_ci, paired_difference, verdict
 
 __all__ = ["FIELDS", "KINDS", "METRICS", "TEST_FIELDS", "conclusions", "holm", "paired_tests",
            "read_metrics", "reward_figure", "reward_learning_table"]
@@ -38,24 +38,6 @@ TEST_FIELDS = ["task", "teacher", "ladder", "budget", "metric", "kind", "n", "me
 """Columns of ``tests.csv``."""
 
 
-def holm(pvalues: list[float]) -> list[float]:
-    """Holm's step-down adjusted p-values (NaN stays NaN and is not counted).
-
-    scipy.stats has Benjamini-Hochberg (``false_discovery_control``) but no Holm, which
-    controls the family-wise error rate the paired tests need.
-    """
-    p = np.asarray(pvalues, dtype=float)
-    out = np.full_like(p, np.nan)
-    ok = np.flatnonzero(np.isfinite(p))
-    m = len(ok)
-    order = ok[np.argsort(p[ok], kind="stable")]
-    running = 0.0
-    for rank, i in enumerate(order):
-        running = max(running, min(1.0, (m - rank) * p[i]))
-        out[i] = running
-    return out.tolist()
-
-
 def paired_tests(rows: list[dict[str, Any]], alpha: float = 0.05, bound: float = 0.05
                  ) -> list[dict[str, Any]]:
     """Each kind against comparisons, paired by seed.
@@ -64,8 +46,6 @@ def paired_tests(rows: list[dict[str, Any]], alpha: float = 0.05, bound: float =
     Holm's p over the metric's tests, the verdict (``better``/``worse``: told apart;
     ``equivalent``: TOST p < alpha within +-bound; ``undecided``; ``n < 3``) and the TOST p.
     """
-    from scipy import stats
-
     cells: dict[tuple[Any, ...], dict[int, dict[str, Any]]] = {}
     for r in rows:
         cells.setdefault((r["task"], r["teacher"], r["ladder"], r["budget"], r["kind"]),
@@ -79,35 +59,17 @@ def paired_tests(rows: list[dict[str, Any]], alpha: float = 0.05, bound: float =
         for metric in METRICS:
             seeds = [s for s in mine if s in base and np.isfinite(mine[s][metric])
                      and np.isfinite(base[s][metric])]
-            d = np.array([mine[s][metric] - base[s][metric] for s in seeds])
+            d = [mine[s][metric] - base[s][metric] for s in seeds]
             row = {"task": task, "teacher": teacher, "ladder": which, "budget": budget,
-                   "metric": metric, "kind": kind, "n": len(d), "mean_diff": math.nan,
-                   "ci_low": math.nan, "ci_high": math.nan, "p": math.nan,
-                   "p_holm": math.nan, "verdict": "n < 3", "p_tost": math.nan}
-            if len(d) >= 3:
-                mean, half = (float(x) for x in mean_ci(d))
-                row.update(mean_diff=mean, ci_low=mean - half, ci_high=mean + half)
-                if np.ptp(d) == 0:
-                    row["p"] = 1.0 if mean == 0 else 0.0
-                else:
-                    row["p"] = float(stats.ttest_rel(d, np.zeros_like(d)).pvalue)
-                    lo = stats.ttest_1samp(d, -bound, alternative="greater").pvalue
-                    hi = stats.ttest_1samp(d, bound, alternative="less").pvalue
-                    row["p_tost"] = float(max(lo, hi))
+                   "metric": metric, "kind": kind, **paired_difference(d, bound),
+                   "p_holm": math.nan, "verdict": "n < 3"}
             out.append(row)
     for metric in METRICS:
         mine = [r for r in out if r["metric"] == metric]
         for r, ph in zip(mine, holm([r["p"] for r in mine]), strict=True):
             r["p_holm"] = ph
-            if r["n"] < 3:
-                continue
-            good = r["mean_diff"] < 0 if metric == "epic" else r["mean_diff"] > 0
-            if np.isfinite(ph) and ph < alpha:
-                r["verdict"] = "better" if good else "worse"
-            elif np.isfinite(r["p_tost"]) and r["p_tost"] < alpha:
-                r["verdict"] = "equivalent"
-            else:
-                r["verdict"] = "undecided"
+            r["verdict"] = verdict(r["mean_diff"], ph, r["p_tost"], r["n"],
+                                   higher_is_better=metric != "epic", alpha=alpha)
     return out
 
 

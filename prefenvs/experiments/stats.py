@@ -17,11 +17,14 @@ __all__ = [
     "TESTS",
     "TEST_NAMES",
     "compare_samples",
+    "holm",
     "mean_ci",
+    "paired_difference",
     "mean_se",
     "rank_sum_test",
     "summarize",
     "too_small",
+    "verdict",
     "with_ci",
 ]
 
@@ -117,6 +120,65 @@ def rank_sum_test(a: Sequence[float], b: Sequence[float]) -> tuple[float, float,
         return math.nan, math.nan, 1.0
     u, p = compare_samples(x, y, "mannwhitneyu")
     return u + x.size * (x.size + 1) / 2, u, p
+
+
+def holm(pvalues: Sequence[float]) -> list[float]:
+    """Holm's step-down adjusted p-values (NaN stays NaN and is not counted).
+
+    scipy.stats has Benjamini-Hochberg (``false_discovery_control``) but no Holm, which
+    controls the family-wise error rate that paired tests against one baseline need.
+    """
+    p = np.asarray(pvalues, dtype=float)
+    out = np.full_like(p, np.nan)
+    ok = np.flatnonzero(np.isfinite(p))
+    m = len(ok)
+    order = ok[np.argsort(p[ok], kind="stable")]
+    running = 0.0
+    for rank, i in enumerate(order):
+        running = max(running, min(1.0, (m - rank) * p[i]))
+        out[i] = running
+    return out.tolist()
+
+
+def paired_difference(differences: Sequence[float], bound: float) -> dict[str, float]:
+    """Paired t-test and TOST of per-seed differences (a kind minus its baseline, same seed).
+
+    Returns ``n``, ``mean_diff`` with its 95 % t interval (``ci_low``, ``ci_high``), ``p``
+    (two-sided :func:`scipy.stats.ttest_1samp` against 0) and ``p_tost`` (two one-sided
+    t-tests against -bound and +bound, each at the level it is compared with; the larger p).
+    All NaN below :data:`MIN_N` differences. When every difference is the same value c the
+    t statistics are infinite: p is 1 for c = 0 and 0 otherwise, and p_tost is 0 when
+    |c| < bound and 1 otherwise (the limits as the spread goes to 0).
+    """
+    d = np.asarray(differences, dtype=float)
+    row = {"n": int(d.size), "mean_diff": math.nan, "ci_low": math.nan, "ci_high": math.nan,
+           "p": math.nan, "p_tost": math.nan}
+    if d.size < MIN_N:
+        return row
+    mean, half = (float(x) for x in mean_ci(d))
+    row.update(mean_diff=mean, ci_low=mean - half, ci_high=mean + half)
+    if np.ptp(d) == 0:
+        row["p"] = 1.0 if mean == 0 else 0.0
+        row["p_tost"] = 0.0 if abs(mean) < bound else 1.0
+        return row
+    row["p"] = float(stats.ttest_1samp(d, 0.0).pvalue)
+    lo = stats.ttest_1samp(d, -bound, alternative="greater").pvalue
+    hi = stats.ttest_1samp(d, bound, alternative="less").pvalue
+    row["p_tost"] = float(max(lo, hi))
+    return row
+
+
+def verdict(mean_diff: float, p_corrected: float, p_tost: float, n: int,
+            higher_is_better: bool = True, alpha: float = 0.05) -> str:
+    """What a paired comparison concludes: ``better``/``worse`` (the corrected p < alpha),
+    ``equivalent`` (else TOST p < alpha), ``undecided``, or ``n < 3``."""
+    if n < MIN_N:
+        return f"n < {MIN_N}"
+    if math.isfinite(p_corrected) and p_corrected < alpha:
+        return "better" if (mean_diff > 0) == higher_is_better else "worse"
+    if math.isfinite(p_tost) and p_tost < alpha:
+        return "equivalent"
+    return "undecided"
 
 
 def too_small(n: int, what: str = "n") -> str:

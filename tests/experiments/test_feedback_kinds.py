@@ -95,3 +95,55 @@ def test_a_person_at_the_terminal_answers_every_segment_kind(tmp_path, monkeypat
     assert set(measured_seconds(out / "labels.sqlite")) == {"rating", "choice", "ranking"}
     with pytest.raises(ValueError, match="people answer one run at a time"):
         FeedbackKindsConfig.model_validate({**config.model_dump(), "workers": 2})
+
+
+def _cartpole_rows(rating_shift: float, n: int = 6):
+    rng = np.random.default_rng(0)
+    rows = []
+    for seed in range(n):
+        rows.append({"task": "T", "kind": "comparison", "budget": 400, "seed": seed,
+                     "normalized_return": 1.0, "person_seconds": 100.0})
+        rows.append({"task": "T", "kind": "choice", "budget": 400, "seed": seed,
+                     "normalized_return": 1.0, "person_seconds": 150.0})
+        rows.append({"task": "T", "kind": "rating", "budget": 400, "seed": seed,
+                     "normalized_return": 1.0 + rating_shift + 0.05 * rng.normal(),
+                     "person_seconds": 50.0})
+    return rows
+
+
+def test_kind_tests_pair_by_seed_and_conclude_equivalence_at_the_ceiling():
+    from prefenvs.experiments.feedback_kinds import kind_tests
+
+    tests = {t["kind"]: t for t in kind_tests(_cartpole_rows(-0.6), bound=0.1)}
+    assert set(tests) == {"choice", "rating"}  # comparisons are the baseline
+    assert tests["choice"]["verdict"] == "equivalent"  # every seed at 500 with both kinds
+    assert tests["rating"]["verdict"] == "worse" and tests["rating"]["mean_diff"] < -0.5
+    ps = [tests["choice"]["p"], tests["rating"]["p"]]
+    assert tests["rating"]["p_holm"] == pytest.approx(min(1.0, 2 * min(ps)))
+    small = kind_tests(_cartpole_rows(-0.6, n=2), bound=0.1)
+    assert {t["verdict"] for t in small} == {"n < 3"}
+
+
+def test_a_known_best_return_normalizes_without_a_baseline(tmp_path):
+    from prefenvs.experiments.feedback_kinds import _random_return, _runs
+
+    config = FeedbackKindsConfig.model_validate({
+        "tasks": [{"env_id": "Pendulum-v1", "rating_range": [-16.2736044, 0.0],
+                   "max_return": 0.0}],
+        "kinds": ["comparison"], "budgets": [2], "rounds": 1, "seeds": [0],
+        "total_timesteps": 200, "workers": 1, "eval_episodes": 1,
+        "pebble": {"num_interact": 100, "segment_len": 10, "large_batch": 2, "unsup_steps": 100,
+                   "reward_hidden": [8], "reward_max_epochs": 2},
+        "sac": {"learning_starts": 100, "batch_size": 16, "buffer_size": 1000, "net_arch": [8],
+                "device": "cpu"},
+    })
+    assert [k for _, k, _, _ in _runs(config)] == ["comparison"]  # no true-reward baseline
+    out = run_feedback_kinds(config, tmp_path / "run", verbose=0)
+    with (out / "metrics.csv").open() as fh:
+        (row,) = list(csv.DictReader(fh))
+    rand = _random_return(config.tasks[0], 1, 0)
+    assert float(row["random_return"]) == pytest.approx(rand) and float(row["sac_return"]) == 0
+    want = (float(row["eval_return"]) - rand) / (0.0 - rand)
+    assert float(row["normalized_return"]) == pytest.approx(want)
+    assert (out / "tests.csv").is_file() and not (out / "checkpoints" / (
+        "Pendulum-v1_sac_b0_seed0")).exists()
