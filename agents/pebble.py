@@ -109,8 +109,10 @@ def _check_reward_inputs(reward_inputs: str) -> None:
 
 
 def reward_input_columns(model: Any, obs_dim: int) -> int | None:
-    """The ensemble's ``input_columns`` for ``model.reward_inputs`` (models saved before the
-    setting existed read (s, a))."""
+    """The ensemble's ``input_columns`` for ``model.reward_inputs``.
+
+    Models saved before the setting existed read (s, a).
+    """
     return obs_dim if getattr(model, "reward_inputs", "observation_action") == "observation" \
         else None
 

@@ -433,9 +433,11 @@ class LeadingColumns(nn.Module):
         self.n = int(n)
 
     def forward(self, x: th.Tensor) -> th.Tensor:
+        """(..., D) -> (..., n): the leading ``n`` columns."""
         return x[..., : self.n]
 
     def extra_repr(self) -> str:
+        """What ``print(module)`` shows: ``n``."""
         return f"n={self.n}"
 
 

@@ -26,10 +26,11 @@ kind (:func:`measured_seconds`).
 ``labels.sqlite``, ``metrics.csv`` (one row per run), ``tests.csv`` and ``table.md`` (per task,
 kind and budget: n, mean normalized return with its 95 % CI, person-seconds; each kind against
 comparisons at the same budget, paired by seed: the difference with its CI, paired t with
-Holm's correction, TOST within ``equivalence_bound``), ``normalized_return.png`` (against queries and against
-person-seconds) and ``summary.md``. A re-run into DIR resumes: finished runs are kept, the
-others continue from their last checkpoint and ask again what they asked since, answered from
-``labels.sqlite``, so that no query is asked twice (:mod:`prefenvs.experiments.checkpoints`).
+Holm's correction, TOST within ``equivalence_bound``), ``normalized_return.png`` (against
+queries and against person-seconds) and ``summary.md``. A re-run into DIR resumes: finished
+runs are kept, the others continue from their last checkpoint and ask again what they asked
+since, answered from ``labels.sqlite``, so that no query is asked twice
+(:mod:`prefenvs.experiments.checkpoints`).
 """
 
 from __future__ import annotations
@@ -549,8 +550,9 @@ def kind_tests(rows: list[dict[str, Any]], bound: float, alpha: float = 0.05
 
 def feedback_table(rows: list[dict[str, Any]], config: FeedbackKindsConfig,
                    tests: list[dict[str, Any]] | None = None) -> str:
-    """Markdown: per task, kind and budget, n, mean normalized return [95 % CI], person-s and
-    the paired test against comparisons (:func:`kind_tests`).
+    """Markdown: per task, kind and budget, n, mean return [95 % CI], person-s, paired test.
+
+    The paired test is each kind's against comparisons (:func:`kind_tests`).
 
     ``vs comparison``: the mean per-seed difference [95 % CI], Holm's p and the verdict
     (TOST within +-``equivalence_bound`` for ``equivalent``); per person-second, ``norm/h``

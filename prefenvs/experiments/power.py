@@ -77,8 +77,10 @@ def seeds_for_difference(delta: float, sd: float, alpha: float = 0.05, power: fl
 
 def pilot_power(metrics: str | Path, delta: float = 0.1, alpha: float = 0.05,
                 power: float = 0.8, metric: str = "normalized_return") -> list[dict[str, Any]]:
-    """Per (task, budget): each kind's pilot n, mean and sd of ``metric``, the pooled sd over
-    the kinds, and the seeds per kind a two-group t test needs to find ``delta``.
+    """Per (task, budget): the seeds per kind a two-group t test needs to find ``delta``.
+
+    Each kind's pilot n, mean and sd of ``metric``, the pooled sd over the kinds, and the
+    seeds per kind.
 
     Rows with fewer than 3 seeds in a kind give no sd (``"n < 3"``), and no seed count.
     """

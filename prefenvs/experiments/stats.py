@@ -170,8 +170,11 @@ def paired_difference(differences: Sequence[float], bound: float) -> dict[str, f
 
 def verdict(mean_diff: float, p_corrected: float, p_tost: float, n: int,
             higher_is_better: bool = True, alpha: float = 0.05) -> str:
-    """What a paired comparison concludes: ``better``/``worse`` (the corrected p < alpha),
-    ``equivalent`` (else TOST p < alpha), ``undecided``, or ``n < 3``."""
+    """What a paired comparison concludes.
+
+    ``better``/``worse`` (the corrected p < alpha), ``equivalent`` (else TOST p < alpha),
+    ``undecided``, or ``n < 3``.
+    """
     if n < MIN_N:
         return f"n < {MIN_N}"
     if math.isfinite(p_corrected) and p_corrected < alpha:

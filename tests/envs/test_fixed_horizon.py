@@ -2,8 +2,8 @@
 absorbing state rewarded 0 until step 500."""
 
 import gymnasium as gym
-import pytest
 import numpy as np
+import pytest
 
 import prefenvs  # noqa: F401  (registers the ids)
 
