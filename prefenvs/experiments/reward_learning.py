@@ -353,6 +353,7 @@ def _fit_cell(data: dict[str, Any], task_index: int, teacher_preset: str, kind: 
             seed=int(np.random.SeedSequence([seed, kind_no, 1]).generate_state(1)[0]))
         idx, labels = _ask_text(text_teacher, features_for_env(task.env_id), train, rows, n_max,
                                 ask_rng)
+        texts = _parse_texts([text for _, text in labels], features_for_env(task.env_id))
         ranked: list[int | None] = []
     else:
         idx, labels, ranked = _ask(teacher, kind, train, rows, n_max, config.feedback_k,
@@ -363,7 +364,8 @@ def _fit_cell(data: dict[str, Any], task_index: int, teacher_preset: str, kind: 
         scores: dict[str, float] = dict.fromkeys(METRICS, math.nan)
         train_acc = math.nan
         if kind == "text":
-            fb, text_model = _fit_text(config, task, rows, train, idx[:n], labels[:n], seed)
+            fb, text_model = _fit_text(config, task, rows, idx[:n], labels[:n], texts[:n],
+                                       seed)
             scores, train_acc = scorer(text_model), text_model.accuracy
             results.append(_result(task, teacher_preset, kind, which, budget, seed, n, fb, per,
                                    scores, train_acc, start))
@@ -427,24 +429,42 @@ class _TextReward:
         return self.predict(segments.reshape(N * T, D)).reshape(1, N, T).sum(axis=-1)
 
 
+def _parse_texts(texts: list[str | None], features: tuple[str, ...]) -> list[Any]:
+    """The offline parser's reading of every answer's text (None where there is none).
+
+    Parsed once per cell, in spaCy batches, and shared by every budget of the ladder (the
+    budgets take prefixes of the same answers).
+    """
+    from agents.common.text import get_parser
+
+    parser = get_parser("offline")
+    given = [i for i, t in enumerate(texts) if t]
+    out: list[Any] = [None] * len(texts)
+    for i, parsed in zip(given, parser.parse_many([texts[i] for i in given], features),
+                         strict=True):
+        out[i] = parsed
+    return out
+
+
 def _fit_text(config: RewardLearningConfig, task: RewardTaskConfig, rows: np.ndarray,
-              pool: dict[str, np.ndarray], idx: np.ndarray, answers: list[Any], seed: int
+              idx: np.ndarray, answers: list[Any], texts: list[Any], seed: int
               ) -> tuple[int, _TextReward]:
-    """Parse the first answers, train one ensemble per objective, vote Omega_w."""
-    from agents.common.text import features_for_env, get_parser, omega_from_feedback
+    """Train one ensemble per objective from the first answers and their parses, vote Omega_w.
+
+    ``texts``: :func:`_parse_texts` of the answers (None where an answer has no text).
+    """
+    from agents.common.text import features_for_env, omega_from_feedback
     from agents.common.text.weights import labels_from_records
     from agents.mosaic.reward import MultiObjectiveReward
 
     features = features_for_env(task.env_id)
-    parser = get_parser("offline")
     r = config.reward
     model = MultiObjectiveReward(rows.shape[-1], len(features), seed=seed,
                                  n_members=r.n_members, hidden_sizes=r.hidden, lr=r.lr,
                                  precision="float32")
     parsed = []
     per: list[list[tuple[int, float]]] = [[] for _ in features]
-    for i, (mu, text) in enumerate(answers):
-        p = parser.parse(text, features) if text else None
+    for i, ((mu, _), p) in enumerate(zip(answers, texts, strict=True)):
         if p is not None:
             parsed.append(p)
         labels = labels_from_records(p.records, features) if p is not None else (

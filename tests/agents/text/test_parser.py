@@ -213,3 +213,14 @@ def test_llm_weights_and_fallback(server):
     # the vote by hand: speed -1 x high x 1.5 ("too"), walls -1 x low = +1, prior 1/3 each
     votes = np.abs([-1.5 + 1 / 3, 1 + 1 / 3, 1 / 3])
     np.testing.assert_allclose(offline, votes / votes.sum())
+
+
+def test_parse_many_reads_every_text_as_parse_does():
+    """The batched path (one nlp.pipe) gives the one-at-a-time results, empties included."""
+    data = load_labelled(HELDOUT)[:60]
+    texts = [d.text for d in data] + ["", "   "]
+    features = data[0].features
+    parser = OfflineParser()
+    many = parser.parse_many(texts, features, batch_size=7)
+    assert many == [parser.parse(t, features) for t in texts]
+    assert many[-1].warnings == ("empty text",) and many[0].records
