@@ -82,7 +82,10 @@ def pilot_power(metrics: str | Path, delta: float = 0.1, alpha: float = 0.05,
     Each kind's pilot n, mean and sd of ``metric``, the pooled sd over the kinds, and the
     seeds per kind.
 
-    Rows with fewer than 3 seeds in a kind give no sd (``"n < 3"``), and no seed count.
+    ``seeds_per_kind`` is for two independent groups with the pooled sd; ``paired_seeds``
+    for the paired test a run with shared seeds makes (each kind against comparisons, the sd
+    of the per-seed differences ``diff_sd``). Rows with fewer than 3 seeds in a kind give no
+    sd (``"n < 3"``), and no seed count; no spread at all gives the floor of 3.
     """
     with Path(metrics).open() as f:
         rows = [r for r in csv.DictReader(f) if r["kind"] != "sac"]
@@ -102,12 +105,24 @@ def pilot_power(metrics: str | Path, delta: float = 0.1, alpha: float = 0.05,
             need = seeds_for_difference(delta, pooled, alpha, power)
         elif big:
             need = 3  # no spread at all: the floor
+        by_seed = {k: {int(r["seed"]): float(r[metric]) for r in cell if r["kind"] == k}
+                   for k in values}
         for kind, v in values.items():
+            diff_sd: Any = "n < 3"
+            pairs: Any = "" if kind == "comparison" else "n < 3"
+            base = by_seed.get("comparison", {})
+            d = np.array([x - base[s] for s, x in by_seed[kind].items() if s in base])
+            if kind != "comparison" and len(d) >= 3:
+                diff_sd = round(float(d.std(ddof=1)), 3)
+                pairs = seeds_for_difference(delta, float(d.std(ddof=1)), alpha, power,
+                                             paired=True) if d.std() > 0 else 3
             out.append({"task": task, "budget": budget, "kind": kind, "n": len(v),
                         "mean": round(float(v.mean()), 3),
                         "sd": round(float(v.std(ddof=1)), 3) if len(v) >= 3 else "n < 3",
                         "pooled_sd": round(pooled, 3) if big else "n < 3",
-                        "delta": delta, "seeds_per_kind": need})
+                        "delta": delta, "seeds_per_kind": need,
+                        "diff_sd": "" if kind == "comparison" else diff_sd,
+                        "paired_seeds": pairs})
     return out
 
 

@@ -49,3 +49,21 @@ def test_pilot_power_reads_a_feedback_kinds_metrics_csv(tmp_path):
     assert by_kind["choice"]["sd"] == "n < 3"
     assert by_kind["rating"]["pooled_sd"] == pytest.approx(0.2)  # choice's 2 seeds left out
     assert by_kind["rating"]["seeds_per_kind"] == seeds_for_difference(0.1, 0.2) == 64
+
+
+def test_pilot_power_pairs_the_kinds_by_seed(tmp_path):
+    path = tmp_path / "metrics.csv"
+    base = [0.2, 0.9, 0.5, 0.7]  # a wide spread between seeds ...
+    shift = [-0.30, -0.25, -0.35, -0.30]  # ... that the paired differences do not carry
+    with path.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["task", "kind", "budget", "seed", "normalized_return"])
+        w.writerows([("T", "comparison", 400, s, v) for s, v in enumerate(base)])
+        w.writerows([("T", "rating", 400, s, v + d) for s, (v, d) in
+                     enumerate(zip(base, shift, strict=True))])
+    by_kind = {r["kind"]: r for r in pilot_power(path, delta=0.1)}
+    sd = float(np.std(shift, ddof=1))
+    assert by_kind["rating"]["diff_sd"] == pytest.approx(sd, abs=1e-3)
+    assert by_kind["rating"]["paired_seeds"] == seeds_for_difference(0.1, sd, paired=True)
+    assert by_kind["rating"]["paired_seeds"] < by_kind["rating"]["seeds_per_kind"]
+    assert by_kind["comparison"]["paired_seeds"] == ""
