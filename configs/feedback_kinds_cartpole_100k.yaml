@@ -5,7 +5,10 @@
 # to shrink that spread rather than add seeds: 100,000 env steps, at which PPO on the true reward
 # and PrefPPO with 400 comparisons end at 500 on 5 of 5 seeds (bench/prefppo_cartpole.py), the
 # bench's 40 answers per round every 8,192 steps, and normalization against CartPole's known
-# best return of 500 (max_return) instead of a baseline learner's mean. docs/feedback_kinds.md.
+# best return of 500 (max_return) instead of a baseline learner's mean. Seeds 0-7 ran first;
+# their power analysis (102 seeds per kind for 0.1) is out of reach here, so seeds 8-15 were
+# added to the same run folder (a resumed run takes more seeds) as a replication block and for
+# the large gaps. docs/feedback_kinds.md.
 experiment: feedback_kinds
 learner: prefppo
 tasks:
@@ -15,7 +18,7 @@ tasks:
 kinds: [comparison, rating, choice, ranking]
 budgets: [400]
 rounds: 10
-seeds: [0, 1, 2, 3, 4, 5, 6, 7]
+seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15]
 total_timesteps: 100000
 feedback_k: 4
 rating_classes: 5

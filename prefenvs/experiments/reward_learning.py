@@ -114,6 +114,9 @@ class RewardTaskConfig(StrictModel):
     teachers: list[Preset] | None = Field(None, min_length=1)
     """The teachers asked on this task; None: the config's ``teachers`` (a smaller set where a
     task's cells cost more than the run can spend)."""
+    kinds: list[Kind] | None = Field(None, min_length=1)
+    """The kinds asked on this task, among the config's ``kinds``; None: all of them (e.g.
+    ``[comparison, text]`` on a task that is there for text)."""
 
 
 class RewardSettings(StrictModel):
@@ -171,6 +174,14 @@ class RewardLearningConfig(StrictModel):
         for task in self.tasks:
             if task.weights is None:
                 check_env_id(task.env_id, task.env_imports)
+            if task.kinds is not None:
+                unknown = sorted(set(task.kinds) - set(self.kinds))
+                if unknown:
+                    raise ValueError(f"task {task.env_id}: kinds {unknown} are not among the "
+                                     f"config's kinds {self.kinds}")
+                if "comparison" not in task.kinds and len(task.kinds) > 1:
+                    raise ValueError(f"task {task.env_id}: kinds must include 'comparison' "
+                                     "(every test is against it)")
         if any(b < 1 for b in self.budgets) or any(m <= 0 for m in self.person_minutes):
             raise ValueError("budgets must be >= 1 answers and person_minutes > 0")
         if "comparison" not in self.kinds and len(self.kinds) > 1:
@@ -514,7 +525,8 @@ def run_reward_learning(config: RewardLearningConfig, out_dir: str | Path, verbo
     # seeds outermost: a run stopped early holds whole seeds of every cell
     jobs = [(data, ti, teacher, kind, seed, str(out), pools[ti], watch[ti])
             for seed in config.seeds for ti in range(len(config.tasks))
-            for teacher in config.tasks[ti].teachers or config.teachers for kind in config.kinds
+            for teacher in config.tasks[ti].teachers or config.teachers
+            for kind in config.tasks[ti].kinds or config.kinds
             if kind != "text" or (config.tasks[ti].weights is not None
                                   and teacher in TEXT_TEACHERS)]
     results = map_runs(_fit_cell, jobs, config.workers,
@@ -531,7 +543,7 @@ def run_reward_learning(config: RewardLearningConfig, out_dir: str | Path, verbo
         "# Reward learning: held-out reward quality per label and per person-minute", "",
         f"- tasks {[t.env_id for t in config.tasks]}; teachers "
         f"{[t.teachers or config.teachers for t in config.tasks]} (per task); kinds "
-        f"{config.kinds}; budgets {config.budgets} answers and {config.person_minutes} "
+        f"{[t.kinds or config.kinds for t in config.tasks]} (per task); budgets {config.budgets} answers and {config.person_minutes} "
         f"person-minutes; seeds {config.seeds[0]}..{config.seeds[-1]} (n = {len(config.seeds)})",
         f"- pools: {config.pool.segments_per_behaviour} training and "
         f"{config.pool.heldout_per_behaviour} held-out segments of "

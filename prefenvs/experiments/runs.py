@@ -162,7 +162,9 @@ def claim_run_folder(out_dir: Path, config: BaseModel, resumable: bool, fresh: b
       old folder is renamed ``<out>.attempt-<n>`` (nothing anyone answered is deleted) and
       the run starts in an empty folder: ``("moved", old folder's new path)``.
     - An earlier run of the same resolved config, of a kind that resumes:
-      ``("resume", None)``; the runner picks up its checkpoints and labels.
+      ``("resume", None)``; the runner picks up its checkpoints and labels. So does a config
+      that differs only by more ``seeds`` (every earlier seed kept, say after a power
+      analysis): the earlier seeds' runs are kept and the new ones run.
     - An earlier run of a kind that cannot resume and holds no labels: ``("new", None)``; its
       files are overwritten.
 
@@ -182,13 +184,23 @@ def claim_run_folder(out_dir: Path, config: BaseModel, resumable: bool, fresh: b
         return "moved", move_aside(out)
     if not resumable:
         return "new", None
-    if read_yaml(saved) != config.model_dump(mode="json"):
+    before, now = read_yaml(saved), config.model_dump(mode="json")
+    if before != now and not _more_seeds(before, now):
         raise ConfigError(
             f"{out} holds a run of another config ({saved} differs from this one); run with "
             f"--fresh to start over (the old folder is kept as {out}.attempt-N) or choose "
             "another --out"
         )
     return "resume", None
+
+
+def _more_seeds(before: Any, now: dict[str, Any]) -> bool:
+    """Whether ``now`` is the config ``before`` with seeds added (none removed)."""
+    if not isinstance(before, dict) or "seeds" not in before or "seeds" not in now:
+        return False
+    rest = {k: v for k, v in before.items() if k != "seeds"}
+    return rest == {k: v for k, v in now.items() if k != "seeds"} and \
+        set(before["seeds"]) <= set(now["seeds"])
 
 
 def worker_count(workers: int | None, n_tasks: int) -> int:

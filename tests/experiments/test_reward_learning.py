@@ -159,12 +159,17 @@ def test_tiny_run_end_to_end_writes_its_files_and_resumes(tmp_path):
 
 def test_text_is_learned_on_a_multi_objective_task_for_the_teachers_that_write_it(tmp_path):
     corridor = {"env_id": "prefenvs/SocialNav-v0", "weights": [0.3, 0.3, 0.2, 0.1, 0.1],
-                "behaviours": [{"kind": "random"}]}
-    config = _tiny(tasks=[corridor], kinds=["comparison", "text"],
+                "behaviours": [{"kind": "random"}], "kinds": ["comparison", "text"]}
+    config = _tiny(tasks=[corridor], kinds=["comparison", "rating", "text"],
                    teachers=["oracle", "mistake"], person_minutes=[1.0])
     out = experiment_kind("reward_learning").runner(config, tmp_path / "run", 0)
     with (out / "metrics.csv").open() as fh:
         rows = list(csv.DictReader(fh))
+    assert {r["kind"] for r in rows} == {"comparison", "text"}  # the task's own kinds
+    for bad, match in (({**corridor, "kinds": ["ranking"]}, "not among the config's kinds"),
+                       ({**corridor, "kinds": ["rating", "text"]}, "must include 'comparison'")):
+        with pytest.raises(ValueError, match=match):
+            _tiny(tasks=[bad], kinds=["comparison", "rating", "text"])
     text = [r for r in rows if r["kind"] == "text"]
     # MultiObjectiveTeacher has no mistake preset: text only with the oracle
     assert {r["teacher"] for r in text} == {"oracle"} and len(text) == 3 * 3

@@ -118,3 +118,24 @@ def test_a_relative_out_is_resolved_against_the_working_folder(tmp_path, config,
     monkeypatch.chdir(tmp_path)
     assert run_experiment(config, "rel/out", verbose=0) == tmp_path / "rel" / "out"
     assert (tmp_path / "rel" / "out" / "summary.md").is_file()
+
+
+def test_a_resumable_run_takes_more_seeds_but_not_fewer_or_other_settings(tmp_path):
+    """Adding seeds after a power analysis resumes the run; any other change is refused."""
+    from oracles.errors import ConfigError
+    from prefenvs.experiments.feedback_kinds import FeedbackKindsConfig
+    from prefenvs.experiments.runs import claim_run_folder, start_run_folder
+
+    def make(**changes):
+        return FeedbackKindsConfig.model_validate({
+            "tasks": [{"env_id": "Pendulum-v1"}], "kinds": ["comparison"], "budgets": [4],
+            "seeds": [0, 1, 2], **changes})
+
+    out = tmp_path / "run"
+    start_run_folder(out, make())
+    assert claim_run_folder(out, make(seeds=[0, 1, 2, 3, 4]), resumable=True) == ("resume",
+                                                                                   None)
+    with pytest.raises(ConfigError, match="another config"):
+        claim_run_folder(out, make(seeds=[0, 1]), resumable=True)  # a seed dropped
+    with pytest.raises(ConfigError, match="another config"):
+        claim_run_folder(out, make(seeds=[0, 1, 2, 3], budgets=[8]), resumable=True)
