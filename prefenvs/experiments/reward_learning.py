@@ -544,7 +544,8 @@ def run_reward_learning(config: RewardLearningConfig, out_dir: str | Path, verbo
         f"- tasks {[t.env_id for t in config.tasks]}; teachers "
         f"{[t.teachers or config.teachers for t in config.tasks]} (per task); kinds "
         f"{[t.kinds or config.kinds for t in config.tasks]} (per task); budgets "
-        f"{config.budgets} answers and {config.person_minutes} person-minutes; seeds {config.seeds[0]}..{config.seeds[-1]} (n = {len(config.seeds)})",
+        f"{config.budgets} answers and {config.person_minutes} person-minutes; seeds "
+        f"{config.seeds[0]}..{config.seeds[-1]} (n = {len(config.seeds)})",
         f"- pools: {config.pool.segments_per_behaviour} training and "
         f"{config.pool.heldout_per_behaviour} held-out segments of "
         f"{config.pool.segment_len} steps per behaviour: " + "; ".join(
