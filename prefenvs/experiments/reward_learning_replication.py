@@ -24,7 +24,10 @@ reversed; ``size differs`` otherwise. No verdict below 3 seeds in either run (``
 
 ``python -m prefenvs.experiments.reward_learning_replication FIRST SECOND --out DIR
 [--metric spearman pair_accuracy epic]`` (run folders or their ``metrics.csv``) writes
-``DIR/replication.csv`` (one row per metric and question) and prints the sentences.
+``DIR/replication.csv`` (one row per metric and question) and prints the sentences. A
+``feedback_kinds`` run's policies are compared the same way with ``--metric
+normalized_return``, and ``--first-seeds`` / ``--second-seeds`` compare two seed blocks of
+one run (the same folder twice).
 """
 
 from __future__ import annotations
@@ -53,12 +56,17 @@ REPLICATION_FIELDS = ["task", "teacher", "ladder", "metric", "seeds_first", "see
 
 def _by_seed(rows: list[dict[str, Any]], metric: str
              ) -> dict[tuple[Any, ...], dict[int, float]]:
-    """{(task, teacher, ladder, budget, kind): {seed: metric}} over finite values."""
+    """{(task, teacher, ladder, budget, kind): {seed: metric}} over finite values.
+
+    Rows without a teacher or ladder (a ``feedback_kinds`` run's: one scripted teacher,
+    budgets in answers) read as teacher ``"scripted"`` and ladder ``"labels"``.
+    """
     out: dict[tuple[Any, ...], dict[int, float]] = {}
     for r in rows:
         if np.isfinite(r[metric]):
-            out.setdefault((r["task"], r["teacher"], r["ladder"], float(r["budget"]),
-                            r["kind"]), {})[int(r["seed"])] = float(r[metric])
+            out.setdefault((r["task"], r.get("teacher", "scripted"), r.get("ladder", "labels"),
+                            float(r["budget"]), r["kind"]), {})[int(r["seed"])] = \
+                float(r[metric])
     return out
 
 
@@ -185,15 +193,25 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Command line: compare two runs' metrics and write ``replication.csv``."""
     parser = argparse.ArgumentParser(
         prog="python -m prefenvs.experiments.reward_learning_replication",
-        description="Does a reward_learning run on other seeds order the kinds the same way?")
+        description="Does a reward_learning (or feedback_kinds) run on other seeds order the "
+        "kinds the same way?")
     parser.add_argument("first", help="the original run folder (or its metrics.csv)")
     parser.add_argument("second", help="the replication's run folder (or its metrics.csv)")
     parser.add_argument("--out", required=True, help="folder for replication.csv")
     parser.add_argument("--metric", nargs="+", default=["spearman"],
-                        choices=["pair_accuracy", "spearman", "epic"],
-                        help="the scores compared (default: spearman)")
+                        choices=["pair_accuracy", "spearman", "epic", "normalized_return"],
+                        help="the scores compared (default: spearman; a feedback_kinds run: "
+                        "normalized_return)")
+    parser.add_argument("--first-seeds", type=int, nargs="+", default=None,
+                        help="only these seeds of the first run (e.g. one run's two halves)")
+    parser.add_argument("--second-seeds", type=int, nargs="+", default=None,
+                        help="only these seeds of the second run")
     args = parser.parse_args(argv)
     first, second = _metrics(args.first), _metrics(args.second)
+    if args.first_seeds is not None:
+        first = [r for r in first if r["seed"] in set(args.first_seeds)]
+    if args.second_seeds is not None:
+        second = [r for r in second if r["seed"] in set(args.second_seeds)]
     rows = [r for metric in args.metric for r in replication(first, second, metric)]
     if not rows:
         parser.error("the two runs share no (task, teacher, ladder, budget, kind) cell")

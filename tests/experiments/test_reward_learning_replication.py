@@ -131,3 +131,26 @@ def test_committed_replication_matches_the_docs():
     page = (root / "docs" / "reward_learning.md").read_text()
     for line in replication_lines(rows):
         assert line in page
+
+
+def test_two_seed_blocks_of_one_feedback_kinds_run_are_compared(tmp_path, capsys):
+    """A feedback_kinds metrics.csv (no teacher or ladder column), split by --*-seeds."""
+    from prefenvs.experiments.runs import write_csv
+
+    fields = ["task", "kind", "budget", "seed", "queries", "labels", "person_seconds",
+              "eval_return", "normalized_return", "sac_return", "random_return", "seconds"]
+    rows = [{"task": r["task"], "kind": r["kind"], "budget": 400, "seed": r["seed"],
+             "queries": 400, "labels": 400, "person_seconds": 1.0, "eval_return": 0.0,
+             "normalized_return": r["spearman"], "sac_return": 500.0, "random_return": 20.0,
+             "seconds": 1.0} for r in _run(FIRST, range(0, 16))]
+    write_csv(tmp_path / "metrics.csv", rows, fields)
+    one = str(tmp_path / "metrics.csv")
+    assert main([one, one, "--out", str(tmp_path / "o"), "--metric", "normalized_return",
+                 "--first-seeds", *map(str, range(8)), "--second-seeds",
+                 *map(str, range(8, 16))]) == 0
+    with (tmp_path / "o" / "replication.csv").open() as fh:
+        (row,) = list(csv.DictReader(fh))
+    assert (row["teacher"], row["ladder"], row["verdict"]) == ("scripted", "labels",
+                                                               "same ordering")
+    assert (row["n_first"], row["n_second"]) == ("8", "8")
+    assert "seeds 0-7" in capsys.readouterr().out
