@@ -72,7 +72,7 @@ from prefenvs.experiments.stats import MIN_N, holm, mean_ci, paired_difference, 
 
 __all__ = ["FeedbackKindsConfig", "FeedbackTaskConfig", "KindTimes", "KINDS", "TEST_FIELDS",
            "feedback_table", "kind_tests", "measured_seconds", "query_seconds",
-           "run_feedback_kinds"]
+           "read_feedback_metrics", "run_feedback_kinds"]
 
 Kind = Literal["comparison", "rating", "choice", "ranking", "text"]
 KINDS: tuple[str, ...] = ("comparison", "rating", "choice", "ranking", "text")
@@ -587,6 +587,22 @@ def feedback_table(rows: list[dict[str, Any]], config: FeedbackKindsConfig,
                              f"{ci} | {secs:.0f} | {3600 * mean / secs if secs else 0:.2f} | "
                              f"{versus} |")
     return "\n".join(lines) + "\n"
+
+
+def read_feedback_metrics(path: str | Path) -> list[dict[str, Any]]:
+    """The rows of a run's ``metrics.csv`` with their types, as :func:`feedback_table` takes.
+
+    So a committed ``metrics.csv`` regenerates its ``table.md`` and ``tests.csv``
+    (``tests/experiments/test_feedback_kinds_results.py``).
+    """
+    import csv
+
+    ints = {"budget", "seed", "queries", "labels"}
+    text = {"task", "kind"}
+    with Path(path).open() as fh:
+        return [{k: v if k in text else int(v) if k in ints else
+                 (float(v) if v != "" else math.nan) for k, v in row.items()}
+                for row in csv.DictReader(fh)]
 
 
 def _figure(rows: list[dict[str, Any]], config: FeedbackKindsConfig, path: Path) -> None:

@@ -1,0 +1,37 @@
+"""The committed feedback_kinds results: their tables and tests regenerate from metrics.csv."""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import pytest
+import yaml
+
+from prefenvs.experiments.feedback_kinds import (
+    FeedbackKindsConfig,
+    feedback_table,
+    kind_tests,
+    read_feedback_metrics,
+)
+
+RESULTS = Path(__file__).resolve().parents[2] / "docs" / "results"
+RUNS = sorted(p.parent for p in RESULTS.glob("feedback_kinds_*/metrics.csv"))
+
+
+@pytest.mark.parametrize("run", RUNS, ids=[r.name for r in RUNS])
+def test_committed_table_and_tests_regenerate_from_the_metrics(run):
+    config = FeedbackKindsConfig.model_validate(yaml.safe_load((run / "config.yaml").read_text()))
+    rows = read_feedback_metrics(run / "metrics.csv")
+    tests = kind_tests(rows, config.equivalence_bound)
+    assert (run / "table.md").read_text() == feedback_table(rows, config, tests)
+    with (run / "tests.csv").open() as fh:
+        saved = list(csv.DictReader(fh))
+    assert [(t["kind"], t["verdict"]) for t in saved] == [(t["kind"], t["verdict"])
+                                                          for t in tests]
+    for s, t in zip(saved, tests, strict=True):
+        for key in ("mean_diff", "p", "p_holm", "p_tost"):
+            want = float(t[key])
+            assert (math.isnan(want) and s[key] in ("", "nan")) or \
+                float(s[key]) == pytest.approx(want, rel=1e-9, abs=1e-12)
