@@ -63,6 +63,7 @@ from prefenvs.experiments.registry import register_experiment
 from prefenvs.experiments.runs import (
     map_runs,
     pyplot,
+    read_csv_typed,
     save_figure,
     start_run_folder,
     write_csv,
@@ -595,14 +596,8 @@ def read_feedback_metrics(path: str | Path) -> list[dict[str, Any]]:
     So a committed ``metrics.csv`` regenerates its ``table.md`` and ``tests.csv``
     (``tests/experiments/test_feedback_kinds_results.py``).
     """
-    import csv
-
-    ints = {"budget", "seed", "queries", "labels"}
-    text = {"task", "kind"}
-    with Path(path).open() as fh:
-        return [{k: v if k in text else int(v) if k in ints else
-                 (float(v) if v != "" else math.nan) for k, v in row.items()}
-                for row in csv.DictReader(fh)]
+    return read_csv_typed(path, ints={"budget", "seed", "queries", "labels"},
+                          text={"task", "kind"})
 
 
 def _figure(rows: list[dict[str, Any]], config: FeedbackKindsConfig, path: Path) -> None:

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from prefenvs.experiments.runs import pyplot, save_figure
+from prefenvs.experiments.runs import pyplot, read_csv_typed, save_figure
 from prefenvs.experiments.stats import holm, mean_ci, paired_difference, verdict
 
 __all__ = ["FIELDS", "KINDS", "METRICS", "TEST_FIELDS", "conclusions", "holm", "paired_tests",
@@ -75,14 +75,8 @@ def paired_tests(rows: list[dict[str, Any]], alpha: float = 0.05, bound: float =
 
 def read_metrics(path: str | Path) -> list[dict[str, Any]]:
     """The rows of a run's ``metrics.csv`` with their types (floats, ints; empty cells NaN)."""
-    import csv
-
-    ints = {"seed", "answers", "labels"}
-    text = {"task", "teacher", "kind", "ladder"}
-    with Path(path).open() as fh:
-        return [{k: v if k in text else int(v) if k in ints else
-                 (float(v) if v != "" else math.nan) for k, v in row.items()}
-                for row in csv.DictReader(fh)]
+    return read_csv_typed(path, ints={"seed", "answers", "labels"},
+                          text={"task", "teacher", "kind", "ladder"})
 
 
 def _cell_rows(rows: list[dict[str, Any]]) -> dict[tuple[Any, ...], list[dict[str, Any]]]:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import math
 import os
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -28,6 +29,7 @@ __all__ = [
     "move_aside",
     "map_runs",
     "pyplot",
+    "read_csv_typed",
     "save_figure",
     "start_run_folder",
     "worker_count",
@@ -299,6 +301,18 @@ def write_csv(path: Path, rows: Iterable[dict[str, Any]], fields: Sequence[str] 
         writer.writeheader()
         writer.writerows(rows)
     return Path(path)
+
+
+def read_csv_typed(path: str | Path, ints: set[str], text: set[str]) -> list[dict[str, Any]]:
+    """The rows of a CSV that :func:`write_csv` wrote, with their types.
+
+    Columns in ``ints`` are ints, in ``text`` strings, all others floats (an empty cell is
+    NaN).
+    """
+    with Path(path).open() as fh:
+        return [{k: v if k in text else int(v) if k in ints else
+                 (float(v) if v != "" else math.nan) for k, v in row.items()}
+                for row in csv.DictReader(fh)]
 
 
 def write_summary(path: Path, lines: Sequence[str]) -> Path:
