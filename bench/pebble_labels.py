@@ -4,6 +4,12 @@ true reward (the ceiling), same SAC, same env-step budget, same rational teacher
 
     python bench/pebble_labels.py [--budgets 25 50 100 200] [--seeds 0 1 2] [--steps 8000]
                                   [--reward-update full bounded] [--reward-minibatches 10]
+                                  [--csv bench/results/pebble_labels.csv]
+    python bench/pebble_labels.py --from-csv bench/results/pebble_labels.csv  # tables only
+
+``--csv`` writes one row per run and, beside it, the summary (mean normalized return with its
+95 % CI per method and budget) and the paired tests of PEBBLE against imitation per budget
+(Holm over the budgets, TOST within +-0.1), which ``docs/pebble.md`` shows.
 
 Reduced budget (stated in the output): 8,000 env steps per run (500 random, then for PEBBLE
 1,000 of pre-training and five feedback rounds), SAC with 64x64 networks, learning rate 1e-3.
@@ -259,10 +265,18 @@ def main() -> None:
                         default=["full"])
     parser.add_argument("--reward-minibatches", type=int, default=10)
     parser.add_argument("--json", type=Path, default=None, help="also write the raw results")
+    parser.add_argument("--csv", type=Path, default=None,
+                        help="write one row per run (with the random and ceiling returns) "
+                        "and, beside it, <name>_summary.csv and <name>_tests.csv")
+    parser.add_argument("--from-csv", type=Path, default=None,
+                        help="only write the summary and tests of this earlier --csv")
     parser.add_argument("--worker", default=None, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.worker is not None:
         print(json.dumps(imitation_worker(json.loads(args.worker))))
+        return
+    if args.from_csv is not None:
+        write_tables(args.from_csv)
         return
 
     sys.path.insert(0, str(HERE.parent))
@@ -283,7 +297,84 @@ def main() -> None:
     if args.json:
         args.json.write_text(json.dumps({"random_return": random_return, "results": results},
                                         indent=1))
+    if args.csv:
+        write_runs(args.csv, results, random_return)
+        write_tables(args.csv)
     report(args, results, random_return, wall, reason)
+
+
+RUN_FIELDS = ["method", "budget", "seed", "labels", "return", "normalized", "random_return",
+              "ceiling_return", "seconds"]
+
+
+def write_runs(path: Path, results: list[dict], random_return: float) -> None:
+    """One CSV row per run; normalized against the mean SAC (true reward) return."""
+    import csv
+
+    ceiling = float(np.mean([r["return"] for r in results if r["method"].startswith("SAC")]))
+    with path.open("w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=RUN_FIELDS)
+        writer.writeheader()
+        for r in results:
+            writer.writerow({
+                "method": r["method"], "budget": r.get("budget", 0), "seed": r["seed"],
+                "labels": r["labels"], "return": r["return"],
+                "normalized": (r["return"] - random_return) / (ceiling - random_return),
+                "random_return": random_return, "ceiling_return": ceiling,
+                "seconds": round(r["seconds"], 1)})
+
+
+def write_tables(path: Path, bound: float = 0.1) -> tuple[Path, Path]:
+    """``<name>_summary.csv`` (per method and budget: n, mean normalized return and its 95 %
+    t interval, labels used, seconds a run) and ``<name>_tests.csv`` (per budget, PEBBLE
+    minus imitation paired by seed: difference and CI, paired t with Holm over the budgets,
+    TOST within +-``bound``, the verdict); no interval or test below 3 seeds."""
+    import csv
+
+    sys.path.insert(0, str(HERE.parent))
+    from prefenvs.experiments.stats import MIN_N, holm, mean_ci, paired_difference, verdict
+
+    with path.open() as fh:
+        rows = list(csv.DictReader(fh))
+    summary, tests = [], []
+    cells: dict[tuple[str, int], dict[int, float]] = {}
+    for r in rows:
+        cells.setdefault((r["method"], int(r["budget"])), {})[int(r["seed"])] = \
+            float(r["normalized"])
+    for (method, budget), by_seed in cells.items():
+        v = np.array(list(by_seed.values()))
+        mean, half = (float(x) for x in mean_ci(v))
+        mine = [r for r in rows if r["method"] == method and int(r["budget"]) == budget]
+        ok = len(v) >= MIN_N
+        summary.append({"method": method, "budget": budget, "n": len(v),
+                        "labels used": round(float(np.mean([float(r["labels"]) for r in mine]))),
+                        "normalized return": round(mean, 3),
+                        "95 % CI": f"[{mean - half:.3f}, {mean + half:.3f}]" if ok
+                        else f"n < {MIN_N}",
+                        "s/run": round(float(np.mean([float(r["seconds"]) for r in mine])))})
+    for (method, budget), by_seed in cells.items():
+        other = cells.get(("imitation PreferenceComparisons", budget))
+        if not method.startswith("PEBBLE") or other is None:
+            continue
+        seeds = sorted(set(by_seed) & set(other))
+        tests.append({"budget": budget, "method": method,
+                      **paired_difference([by_seed[s] - other[s] for s in seeds], bound),
+                      "bound": bound})
+    for t, p in zip(tests, holm([t["p"] for t in tests]), strict=True):
+        t["p_holm"] = p
+        t["verdict"] = verdict(t["mean_diff"], p, t["p_tost"], t["n"])
+        for key in ("mean_diff", "ci_low", "ci_high", "p", "p_tost", "p_holm"):
+            t[key] = round(t[key], 4) if np.isfinite(t[key]) else ""
+    out = []
+    for name, table in (("summary", summary), ("tests", tests)):
+        target = path.with_name(f"{path.stem}_{name}.csv")
+        if table:
+            with target.open("w", newline="") as fh:
+                writer = csv.DictWriter(fh, fieldnames=list(table[0]))
+                writer.writeheader()
+                writer.writerows(table)
+        out.append(target)
+    return out[0], out[1]
 
 
 def report(args, results: list[dict], random_return: float, wall: float, reason: str) -> None:
