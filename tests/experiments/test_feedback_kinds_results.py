@@ -35,3 +35,18 @@ def test_committed_table_and_tests_regenerate_from_the_metrics(run):
             want = float(t[key])
             assert (math.isnan(want) and s[key] in ("", "nan")) or \
                 float(s[key]) == pytest.approx(want, rel=1e-9, abs=1e-12)
+
+
+def test_the_tier_2_conclusions_in_the_docs_are_the_committed_tests():
+    """docs/feedback_kinds.md: at 16 seeds ratings are worse than comparisons, choices and
+    rankings are neither told apart nor shown equivalent within +-0.1."""
+    run = RESULTS / "feedback_kinds_cartpole_100k"
+    with (run / "tests.csv").open() as fh:
+        verdicts = {r["kind"]: (r["verdict"], int(r["n"])) for r in csv.DictReader(fh)}
+    assert verdicts == {"rating": ("worse", 16), "choice": ("undecided", 16),
+                        "ranking": ("undecided", 16)}
+    with (run / "power_seeds0-7.csv").open() as fh:
+        need = {int(r["seeds_per_kind"]) for r in csv.DictReader(fh)}
+    assert need == {102}
+    page = (RESULTS.parent / "feedback_kinds.md").read_text()
+    assert "**102 seeds per kind**" in page and "Holm p = 0.035" in page
