@@ -50,3 +50,7 @@ def test_the_tier_2_conclusions_in_the_docs_are_the_committed_tests():
     assert need == {102}
     page = (RESULTS.parent / "feedback_kinds.md").read_text()
     assert "**102 seeds per kind**" in page and "Holm p = 0.035" in page
+    with (RESULTS / "feedback_kinds_cartpole_100k_noisy" / "tests.csv").open() as fh:
+        (noisy,) = list(csv.DictReader(fh))
+    assert (noisy["kind"], noisy["verdict"], noisy["n"]) == ("rating", "undecided", "8")
+    assert float(noisy["mean_diff"]) < 0 and f"p = {float(noisy['p_holm']):.2f}" in page
