@@ -82,7 +82,10 @@ def run_sac(args: argparse.Namespace, seed: int) -> dict:
 
     torch.set_num_threads(1)
     start = time.perf_counter()
+    from stable_baselines3.common.logger import Logger
+
     model = SAC("MlpPolicy", gym.make(ENV_ID), **_sac_kwargs(args, seed))
+    model.set_logger(Logger(folder=None, output_formats=[]))  # no SB3-<date> folder in /tmp
     model.learn(args.steps)
     return {"method": "SAC (true reward)", "seed": seed, "labels": 0,
             "return": _evaluate(model, seed, args.eval_episodes),
@@ -98,6 +101,7 @@ def run_pebble(args: argparse.Namespace, seed: int, budget: int, update: str = "
 
     import gymnasium as gym
     import torch
+    from stable_baselines3.common.logger import Logger
 
     from agents import PEBBLE
     from oracles import RecordingTeacher, ScriptedTeacher
@@ -116,6 +120,7 @@ def run_pebble(args: argparse.Namespace, seed: int, budget: int, update: str = "
             reward_update=update, reward_minibatches=args.reward_minibatches,
             **_sac_kwargs(args, seed),
         )
+        model.set_logger(Logger(folder=None, output_formats=[]))  # no SB3-<date> folder in /tmp
         model.learn(args.steps)
         labels = model.labeled_feedback
     return {"method": _pebble_name(update, args), "seed": seed, "labels": labels,
