@@ -107,6 +107,21 @@ def repo() -> Path:
 
 
 @pytest.fixture(scope="session")
+def load_script():
+    """``load_script("bench/x.py")``: a script of the repository (bench/, tools/) as a module."""
+    import importlib.util
+
+    def load(relative: str):
+        path = REPO / relative
+        spec = importlib.util.spec_from_file_location(path.stem, path)
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        return module
+
+    return load
+
+
+@pytest.fixture(scope="session")
 def small_demo() -> np.ndarray:
     """A generated 60-sample reaching demonstration, (60, 3)."""
     from prefenvs.elmap.synthetic import synthetic_demo

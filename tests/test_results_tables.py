@@ -1,26 +1,18 @@
 """The tables of docs/results.md are the committed CSVs' (tools/results_tables.py)."""
 
-import importlib.util
-from pathlib import Path
-
-ROOT = Path(__file__).resolve().parents[1]
+import pytest
 
 
-def _tool():
-    spec = importlib.util.spec_from_file_location("results_tables",
-                                                  ROOT / "tools" / "results_tables.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+@pytest.fixture
+def tool(load_script):
+    return load_script("tools/results_tables.py")
 
 
-def test_the_results_page_matches_its_csvs():
-    tool = _tool()
+def test_the_results_page_matches_its_csvs(tool):
     assert tool.main(["--check"]) == 0, "run python tools/results_tables.py"
 
 
-def test_a_changed_csv_makes_the_check_fail(tmp_path, monkeypatch):
-    tool = _tool()
+def test_a_changed_csv_makes_the_check_fail(tmp_path, monkeypatch, tool):
     page = tmp_path / "results.md"
     page.write_text("<!-- table: exploration -->\n| stale |\n<!-- /table -->\n")
     monkeypatch.setattr(tool, "PAGE", page)

@@ -5,7 +5,6 @@ bench's CSV is committed) must be what the raw CSV gives.
 """
 
 import csv
-import importlib.util
 import math
 from pathlib import Path
 
@@ -17,22 +16,19 @@ ROOT = Path(__file__).resolve().parents[3]
 RAW = ROOT / "bench" / "results" / "pebble_labels.csv"
 
 
-def _bench():
-    spec = importlib.util.spec_from_file_location("pebble_labels",
-                                                  ROOT / "bench" / "pebble_labels.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+@pytest.fixture
+def bench(load_script):
+    return load_script("bench/pebble_labels.py")
 
 
-def _write(path, rows):
+def _write(path, rows, fields):
     with path.open("w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=_bench().RUN_FIELDS)
+        writer = csv.DictWriter(fh, fieldnames=fields)
         writer.writeheader()
         writer.writerows(rows)
 
 
-def test_summary_and_paired_tests_of_a_small_raw_csv(tmp_path):
+def test_summary_and_paired_tests_of_a_small_raw_csv(tmp_path, bench):
     rng = np.random.default_rng(0)
     pebble, imit = rng.uniform(0.6, 1.0, 5), rng.uniform(0.2, 0.6, 5)
     rows = [{"method": "SAC (true reward)", "budget": 0, "seed": s, "labels": 0, "return": 1,
@@ -45,8 +41,8 @@ def test_summary_and_paired_tests_of_a_small_raw_csv(tmp_path):
     rows += [{"method": "PEBBLE", "budget": 200, "seed": s, "labels": 200, "return": 1,
               "normalized": 1.0, "random_return": 0, "ceiling_return": 1, "seconds": 2}
              for s in range(2)]  # two seeds only: no interval
-    _write(tmp_path / "raw.csv", rows)
-    summary, tests = _bench().write_tables(tmp_path / "raw.csv")
+    _write(tmp_path / "raw.csv", rows, bench.RUN_FIELDS)
+    summary, tests = bench.write_tables(tmp_path / "raw.csv")
     with summary.open() as fh:
         got = {(r["method"], r["budget"]): r for r in csv.DictReader(fh)}
     half = stats.t.ppf(0.975, 4) * pebble.std(ddof=1) / math.sqrt(5)
@@ -62,8 +58,8 @@ def test_summary_and_paired_tests_of_a_small_raw_csv(tmp_path):
 
 
 @pytest.mark.skipif(not RAW.exists(), reason="the bench's results are not committed")
-def test_committed_tables_are_the_raw_csvs(tmp_path):
+def test_committed_tables_are_the_raw_csvs(tmp_path, bench):
     copy = tmp_path / RAW.name
     copy.write_text(RAW.read_text())
-    for made in _bench().write_tables(copy):
+    for made in bench.write_tables(copy):
         assert made.read_text() == (RAW.parent / made.name).read_text(), made.name
