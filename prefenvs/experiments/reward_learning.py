@@ -537,7 +537,7 @@ def run_reward_learning(config: RewardLearningConfig, out_dir: str | Path, verbo
     write_csv(out / "tests.csv", tests, TEST_FIELDS)
     table = reward_learning_table(rows, tests)
     (out / "table.md").write_text(table)
-    reward_figure(rows, out / "reward_quality.png")
+    figures = _write_figures(rows, out, config)
     wall = time.perf_counter() - start
     lines = [
         "# Reward learning: held-out reward quality per label and per person-minute", "",
@@ -557,12 +557,31 @@ def run_reward_learning(config: RewardLearningConfig, out_dir: str | Path, verbo
         f"- wall time of this call {wall:.0f} s (cells done earlier are read back)", "",
         "## Conclusions", "", *conclusions(rows, tests, bound=config.equivalence_bound), "",
         "## Table", "", table, "",
-        "Files: `config.yaml`, `metrics.csv`, `tests.csv`, `table.md`, `reward_quality.png`, "
-        "`summary.md`, `cells/`.", ""]
+        "Files: `config.yaml`, `metrics.csv`, `tests.csv`, `table.md`, "
+        + ", ".join(f"`{f}`" for f in figures) + ", `summary.md`, `cells/`.", ""]
     write_summary(out / "summary.md", lines)
     if verbose >= 1:
         print(f"reward learning: results in {out}")
     return out
+
+
+def _write_figures(rows: list[dict[str, Any]], out: Path, config: RewardLearningConfig
+                   ) -> list[str]:
+    """Write the figures of a run and return their file names.
+
+    ``reward_quality.png`` shows every task under the config's first teacher (the oracle by
+    default); with several teachers, ``reward_quality_<teacher>.png`` shows each of the others
+    (one figure of every (task, teacher) panel would be too tall to read).
+    """
+    teachers = [t for t in dict.fromkeys(
+        [*config.teachers, *(t for task in config.tasks for t in task.teachers or [])])
+        if any(r["teacher"] == t for r in rows)]
+    names = ["reward_quality.png"]
+    reward_figure(rows, out / names[0], teachers=teachers[:1])
+    for teacher in teachers[1:]:
+        names.append(f"reward_quality_{teacher}.png")
+        reward_figure(rows, out / names[-1], teachers=[teacher])
+    return names
 
 
 register_experiment(

@@ -15,6 +15,7 @@ paired t-tests, :func:`scipy.stats.ttest_1samp`, each at alpha, not corrected) a
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -128,14 +129,17 @@ def reward_learning_table(rows: list[dict[str, Any]], tests: list[dict[str, Any]
     return "\n".join(lines) + "\n"
 
 
-def reward_figure(rows: list[dict[str, Any]], path: Path, metric: str = "spearman") -> None:
+def reward_figure(rows: list[dict[str, Any]], path: Path, metric: str = "spearman",
+                  teachers: Sequence[str] | None = None) -> None:
     """Plot ``metric`` against answers and against person-minutes.
 
-    One row of panels per (task, teacher), a line per kind with its 95 % CI band (none below
-    3 seeds).
+    One row of panels per (task, teacher), for the ``teachers`` given (default: all), a line
+    per kind with its 95 % CI band (none below 3 seeds).
     """
     cells = _cell_rows(rows)
-    panels = sorted({(k[0], k[1]) for k in cells})
+    panels = sorted({(k[0], k[1]) for k in cells if teachers is None or k[1] in teachers})
+    if not panels:
+        raise ValueError(f"no rows for the teachers {list(teachers or [])}")
     fig, axes = pyplot().subplots(len(panels), 2, figsize=(11, 3.4 * len(panels)),
                                   squeeze=False)
     for i, (task, teacher) in enumerate(panels):

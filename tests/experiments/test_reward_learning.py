@@ -187,6 +187,10 @@ def test_a_task_asks_its_own_teachers(tmp_path):
     out = experiment_kind("reward_learning").runner(config, tmp_path / "run", 0)
     rows = read_metrics(out / "metrics.csv")
     assert sorted({r["teacher"] for r in rows}) == ["mistake", "skip"] and len(rows) == 2 * 3
+    # one figure per teacher: the first with rows is the main one, each other one its own
+    assert (out / "reward_quality.png").is_file() and (out / "reward_quality_skip.png").is_file()
+    assert not (out / "reward_quality_mistake.png").exists()
+    assert "`reward_quality_skip.png`" in (out / "summary.md").read_text()
 
 
 def test_config_errors_are_named():
