@@ -24,7 +24,8 @@ reversed; ``size differs`` otherwise. No verdict below 3 seeds in either run (``
 
 ``python -m prefenvs.experiments.reward_learning_replication FIRST SECOND --out DIR
 [--metric spearman pair_accuracy epic]`` (run folders or their ``metrics.csv``) writes
-``DIR/replication.csv`` (one row per metric and question) and prints the sentences. A
+``DIR/replication.csv`` (one row per metric and question) and the same rows as a Markdown
+table, ``DIR/replication_table.md`` (:func:`replication_table`), and prints the sentences. A
 ``feedback_kinds`` run's policies are compared the same way with ``--metric
 normalized_return``, and ``--first-seeds`` / ``--second-seeds`` compare two seed blocks of
 one run (the same folder twice).
@@ -45,7 +46,7 @@ from prefenvs.experiments.reward_learning_report import KINDS, read_metrics
 from prefenvs.experiments.runs import write_csv
 from prefenvs.experiments.stats import MIN_N, mean_ci
 
-__all__ = ["REPLICATION_FIELDS", "replication", "replication_lines"]
+__all__ = ["REPLICATION_FIELDS", "replication", "replication_lines", "replication_table"]
 
 REPLICATION_FIELDS = ["task", "teacher", "ladder", "metric", "seeds_first", "seeds_second",
                       "n_first", "n_second", "pairs",
@@ -184,6 +185,34 @@ def replication_lines(rows: list[dict[str, Any]]) -> list[str]:
     return lines
 
 
+def replication_table(rows: list[dict[str, Any]]) -> str:
+    """:func:`replication`'s rows as one Markdown table (a compact form of the sentences).
+
+    One line per (task, teacher, question, metric): the seed sets, the pairs ordered on the
+    first seeds and how the second seeds treat them, the pairs ordered on the second seeds
+    only, the pairs whose intervals lie apart, each seed set's best kind and the verdict.
+    """
+    question = {"labels": "per label", "minutes": "per person-minute"}
+    lines = ["| task | teacher | question | metric | seeds | pairs | ordered on the first "
+             "(same / reversed / not told apart on the second) | ordered on the second only "
+             "| intervals apart | best kind (first, second) | verdict |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        seeds = f"{r['seeds_first']} vs {r['seeds_second']}"
+        if r["verdict"] == "n < 3":
+            lines.append(f"| {r['task']} | {r['teacher']} | {question[r['ladder']]} | "
+                         f"{r['metric']} | {seeds} | {r['pairs']} | - | - | - | - | "
+                         f"n < 3: no verdict |")
+            continue
+        ordered = int(r["same"]) + int(r["reversed"]) + int(r["first_only"])
+        lines.append(
+            f"| {r['task']} | {r['teacher']} | {question[r['ladder']]} | {r['metric']} | "
+            f"{seeds} | {r['pairs']} | {ordered} ({r['same']} / {r['reversed']} / "
+            f"{r['first_only']}) | {r['second_only']} | {r['apart']} | {r['best_first']}, "
+            f"{r['best_second']} | {r['verdict']} |")
+    return "\n".join(lines) + "\n"
+
+
 def _metrics(path: str) -> list[dict[str, Any]]:
     p = Path(path)
     return read_metrics(p / "metrics.csv" if p.is_dir() else p)
@@ -218,6 +247,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     write_csv(out / "replication.csv", rows, REPLICATION_FIELDS)
+    (out / "replication_table.md").write_text(replication_table(rows))
     print("\n".join(replication_lines(rows)))
     return 0
 

@@ -15,6 +15,7 @@ from prefenvs.experiments.reward_learning_replication import (
     main,
     replication,
     replication_lines,
+    replication_table,
 )
 
 
@@ -71,6 +72,7 @@ def test_no_verdict_below_three_seeds_and_only_shared_cells_count():
     (r,) = replication(_run(FIRST, range(0, 20)), _run(FIRST, range(20, 22)))
     assert r["verdict"] == "n < 3" and r["n_second"] == 2
     assert "no verdict" in replication_lines([r])[0]
+    assert replication_table([r]).splitlines()[2].endswith("| n < 3: no verdict |")
     # the replication's other budget and ladder have no counterpart: not compared
     other = _run(FIRST, range(20, 40), budgets=(10.0, 100.0)) + _run(
         FIRST, range(20, 40), ladder="minutes")
@@ -107,6 +109,10 @@ def test_the_command_writes_the_csv(tmp_path, capsys):
     assert [(r["metric"], r["verdict"]) for r in rows] == [("spearman", "same ordering"),
                                                            ("epic", "same ordering")]
     assert "same ordering" in capsys.readouterr().out
+    table = (tmp_path / "o" / "replication_table.md").read_text().splitlines()
+    assert len(table) == 2 + 2  # header, rule, one line per metric
+    # rating is ordered above comparison and choice on both seed sets: 2 ordered, both the same
+    assert "| 3 | 2 (2 / 0 / 0) | 0 | 0 | rating, rating | same ordering |" in table[2]
 
 
 
