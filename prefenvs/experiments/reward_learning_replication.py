@@ -162,20 +162,28 @@ def replication(first: list[dict[str, Any]], second: list[dict[str, Any]],
     return out
 
 
+QUESTIONS = {"labels": "per label", "minutes": "per person-minute"}
+"""The question each ladder answers, as the sentences and the table name it."""
+
+
+def _ordered_on_first(r: dict[str, Any]) -> int:
+    """Pairs the first seed set orders (its interval of the difference excludes 0)."""
+    return int(r["same"]) + int(r["reversed"]) + int(r["first_only"])
+
+
 def replication_lines(rows: list[dict[str, Any]]) -> list[str]:
     """One sentence per (task, teacher, question) of :func:`replication`'s rows."""
-    question = {"labels": "per label", "minutes": "per person-minute"}
     lines = []
     for r in rows:
         first_seeds, second_seeds = f"seeds {r['seeds_first']}", f"seeds {r['seeds_second']}"
         if r["verdict"] == "n < 3":
-            lines.append(f"- **{r['task']}, {r['teacher']}, {question[r['ladder']]}**: "
+            lines.append(f"- **{r['task']}, {r['teacher']}, {QUESTIONS[r['ladder']]}**: "
                          f"n = {min(int(r['n_first']), int(r['n_second']))} < 3 seeds, "
                          "no verdict.")
             continue
-        ordered = int(r["same"]) + int(r["reversed"]) + int(r["first_only"])
+        ordered = _ordered_on_first(r)
         lines.append(
-            f"- **{r['task']}, {r['teacher']}, {question[r['ladder']]}** ({r['metric']}): "
+            f"- **{r['task']}, {r['teacher']}, {QUESTIONS[r['ladder']]}** ({r['metric']}): "
             f"{r['verdict']}. Of {r['pairs']} budget x kind pairs, {ordered} are ordered on "
             f"{first_seeds} (95 % CI of the paired difference excludes 0): {r['same']} the "
             f"same way on {second_seeds}, {r['reversed']} reversed, {r['first_only']} not "
@@ -192,22 +200,18 @@ def replication_table(rows: list[dict[str, Any]]) -> str:
     first seeds and how the second seeds treat them, the pairs ordered on the second seeds
     only, the pairs whose intervals lie apart, each seed set's best kind and the verdict.
     """
-    question = {"labels": "per label", "minutes": "per person-minute"}
     lines = ["| task | teacher | question | metric | seeds | pairs | ordered on the first "
              "(same / reversed / not told apart on the second) | ordered on the second only "
              "| intervals apart | best kind (first, second) | verdict |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        seeds = f"{r['seeds_first']} vs {r['seeds_second']}"
+        head = (f"| {r['task']} | {r['teacher']} | {QUESTIONS[r['ladder']]} | {r['metric']} | "
+                f"{r['seeds_first']} vs {r['seeds_second']} | {r['pairs']} |")
         if r["verdict"] == "n < 3":
-            lines.append(f"| {r['task']} | {r['teacher']} | {question[r['ladder']]} | "
-                         f"{r['metric']} | {seeds} | {r['pairs']} | - | - | - | - | "
-                         f"n < 3: no verdict |")
+            lines.append(f"{head} - | - | - | - | n < 3: no verdict |")
             continue
-        ordered = int(r["same"]) + int(r["reversed"]) + int(r["first_only"])
         lines.append(
-            f"| {r['task']} | {r['teacher']} | {question[r['ladder']]} | {r['metric']} | "
-            f"{seeds} | {r['pairs']} | {ordered} ({r['same']} / {r['reversed']} / "
+            f"{head} {_ordered_on_first(r)} ({r['same']} / {r['reversed']} / "
             f"{r['first_only']}) | {r['second_only']} | {r['apart']} | {r['best_first']}, "
             f"{r['best_second']} | {r['verdict']} |")
     return "\n".join(lines) + "\n"
