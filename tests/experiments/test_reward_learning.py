@@ -200,7 +200,8 @@ def test_config_errors_are_named():
         _tiny(budgets=[0])
 
 
-def test_committed_results_regenerate_the_docs_table_and_conclusions():
+@pytest.mark.parametrize("folder", ["reward_learning", "reward_learning_ladder"])
+def test_committed_results_regenerate_the_docs_table_and_conclusions(folder):
     """The docs' table and conclusions are generated from the committed CSV (and agree)."""
     from pathlib import Path
 
@@ -208,7 +209,7 @@ def test_committed_results_regenerate_the_docs_table_and_conclusions():
     from prefenvs.experiments.reward_learning_report import conclusions
 
     root = Path(__file__).resolve().parents[2]
-    results = root / "docs" / "results" / "reward_learning"
+    results = root / "docs" / "results" / folder
     config = read_yaml(results / "config.yaml")
     rows = read_metrics(results / "metrics.csv")
     tests = paired_tests(rows, config["alpha"], config["equivalence_bound"])

@@ -160,3 +160,27 @@ def test_two_seed_blocks_of_one_feedback_kinds_run_are_compared(tmp_path, capsys
                                                                "same ordering")
     assert (row["n_first"], row["n_second"]) == ("8", "8")
     assert "seeds 0-7" in capsys.readouterr().out
+
+
+def test_committed_ladder_replication_splits_its_seeds_and_matches_the_docs():
+    """The ladder's replication compares its seeds 0-9 with 10-19 under every teacher: the
+    committed CSV and table come from its committed metrics, and the docs include the table."""
+    from prefenvs.experiments.reward_learning_report import read_metrics
+
+    root = Path(__file__).resolve().parents[2]
+    results = root / "docs" / "results" / "reward_learning_ladder"
+    rows = read_metrics(results / "metrics.csv")
+    first = [r for r in rows if r["seed"] < 10]
+    second = [r for r in rows if r["seed"] >= 10]
+    with (results / "replication.csv").open() as fh:
+        saved = list(csv.DictReader(fh))
+    metrics = list(dict.fromkeys(s["metric"] for s in saved))
+    again = [r for m in metrics for r in replication(first, second, m)]
+    assert len({(r["task"], r["teacher"]) for r in again}) > 4  # more teachers than the oracle
+    assert [{k: s[k] for k in ("task", "teacher", "ladder", "metric", "pairs", "same",
+                               "reversed", "apart", "verdict")} for s in saved] == [
+        {k: str(r[k]) for k in ("task", "teacher", "ladder", "metric", "pairs", "same",
+                                "reversed", "apart", "verdict")} for r in again]
+    assert (results / "replication_table.md").read_text() == replication_table(again)
+    page = (root / "docs" / "reward_learning.md").read_text()
+    assert "results/reward_learning_ladder/replication_table.md" in page
