@@ -6,7 +6,8 @@
 # drop log_std_bounds for it, a departure); at about 12 steps/s per process (one thread, 2-core
 # Xeon at 2.0 GHz) the 6 runs are about 14 core-hours, so give it a bigger machine or several
 # sessions: a re-run into the same folder resumes every run from its last checkpoint.
-# (The README's 30k-step run used SB3's SAC defaults and reward_batch 50, before B-Pref's SAC.)
+# At 30k steps and seed 0 (35 min on 2 cores) PEBBLE has not started where SAC succeeds: docs/pebble.md,
+# docs/results/pebble_buttonpress_30k/ (re-run with these settings; the run before them used SB3's SAC).
 #   nice -n 10 prefenvs run configs/pebble_buttonpress_100k.yaml --out runs/pebble_bp100k
 experiment: pebble
 env_id: Meta-World/MT1

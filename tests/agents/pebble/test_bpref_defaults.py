@@ -185,3 +185,23 @@ def test_an_epoch_is_one_pass_of_ceil_n_over_b_minibatches_as_bpref_counts():
     assert (result.epochs, result.minibatches) == (3, 3 * 4)
     result = model.train(seg0, seg1, mu, batch_size=128, max_epochs=10, target_accuracy=1.0)
     assert result.minibatches == 10  # 50 labels, batch 128: one Adam step per epoch
+
+
+def test_committed_button_press_run_is_the_bpref_config_and_says_what_the_docs_say():
+    """docs/results/pebble_buttonpress_30k came from configs/pebble_buttonpress_100k.yaml with
+    only the step budget and the seeds changed, and docs/pebble.md's reading of it holds."""
+    import csv
+
+    results = ROOT / "docs" / "results" / "pebble_buttonpress_30k"
+    ran = PebbleConfig.model_validate(yaml.safe_load((results / "config.yaml").read_text()))
+    data = yaml.safe_load((ROOT / "configs" / "pebble_buttonpress_100k.yaml").read_text())
+    data.update(total_timesteps=30000, seeds=[0])
+    assert ran == PebbleConfig.model_validate(data)
+    with (results / "metrics.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    pebble = [r for r in rows if r["learner"] == "pebble"]
+    sac = [r for r in rows if r["learner"] == "sac"]
+    assert [int(r["timestep"]) for r in pebble] == list(range(5000, 30001, 5000))
+    assert all(float(r["success_rate"]) == 0.0 for r in pebble)  # "has not started"
+    assert max(float(r["eval_return"]) for r in pebble) < 120
+    assert float(sac[-1]["success_rate"]) == 1.0 and float(sac[2]["success_rate"]) == 0.8
