@@ -117,10 +117,17 @@ def test_crashes_before_the_first_checkpoint_mid_round_and_between_rounds_change
         "resumed-at-100", "resumed-at-200"]
 
 
+def _default_sigint():
+    """Give the child a terminal's SIGINT: a shell without job control starts background
+    commands with SIGINT ignored, which Python then keeps (no KeyboardInterrupt)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start(config, out, *more):
     return subprocess.Popen(
         [sys.executable, "-m", "prefenvs.experiments.cli", "run", str(config), "--out", str(out),
-         "--quiet", *more], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+         "--quiet", *more], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        preexec_fn=_default_sigint)
 
 
 def _wait_for(proc, ready, timeout=300.0):
@@ -250,7 +257,7 @@ if __name__ == "__main__":
 def test_ctrl_c_of_a_pool_starts_no_further_run(tmp_path):
     (tmp_path / "pool.py").write_text(POOL)
     proc = subprocess.Popen([sys.executable, "pool.py"], cwd=tmp_path, stderr=subprocess.PIPE,
-                            text=True, start_new_session=True)
+                            text=True, start_new_session=True, preexec_fn=_default_sigint)
     assert proc.stderr.readline().strip() == "started"
     time.sleep(1.0)  # two runs are under way, four wait
     os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C does
