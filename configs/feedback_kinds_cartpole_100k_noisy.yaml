@@ -1,7 +1,7 @@
 # Tier 2 under B-Pref's noisy teacher (beta = 1: Bradley-Terry choice on the segment returns,
 # the same noise for every kind): configs/feedback_kinds_cartpole_100k.yaml with teacher
 # preset noisy and the two kinds the rational run told apart (ratings worse than
-# comparisons), seeds 0-7. docs/feedback_kinds.md.
+# comparisons), seeds 0-15 (0-7 first, then 8-15 into the same folder). docs/feedback_kinds.md.
 experiment: feedback_kinds
 learner: prefppo
 tasks:
@@ -11,7 +11,7 @@ tasks:
 kinds: [comparison, rating]
 budgets: [400]
 rounds: 10
-seeds: [0, 1, 2, 3, 4, 5, 6, 7]
+seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15]
 total_timesteps: 100000
 feedback_k: 4
 rating_classes: 5

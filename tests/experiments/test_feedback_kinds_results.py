@@ -38,8 +38,9 @@ def test_committed_table_and_tests_regenerate_from_the_metrics(run):
 
 
 def test_the_tier_2_conclusions_in_the_docs_are_the_committed_tests():
-    """docs/feedback_kinds.md: at 16 seeds ratings are worse than comparisons, choices and
-    rankings are neither told apart nor shown equivalent within +-0.1."""
+    """docs/feedback_kinds.md: at 16 seeds ratings are worse than comparisons (under the
+    rational and the noisy teacher), choices and rankings are neither told apart nor shown
+    equivalent within +-0.1."""
     run = RESULTS / "feedback_kinds_cartpole_100k"
     with (run / "tests.csv").open() as fh:
         verdicts = {r["kind"]: (r["verdict"], int(r["n"])) for r in csv.DictReader(fh)}
@@ -52,5 +53,5 @@ def test_the_tier_2_conclusions_in_the_docs_are_the_committed_tests():
     assert "**102 seeds per kind**" in page and "Holm p = 0.035" in page
     with (RESULTS / "feedback_kinds_cartpole_100k_noisy" / "tests.csv").open() as fh:
         (noisy,) = list(csv.DictReader(fh))
-    assert (noisy["kind"], noisy["verdict"], noisy["n"]) == ("rating", "undecided", "8")
-    assert float(noisy["mean_diff"]) < 0 and f"p = {float(noisy['p_holm']):.2f}" in page
+    assert (noisy["kind"], noisy["verdict"], noisy["n"]) == ("rating", "worse", "16")
+    assert float(noisy["mean_diff"]) < 0 and f"p = {float(noisy['p_holm']):.3f}" in page

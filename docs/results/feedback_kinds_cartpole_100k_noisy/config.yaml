@@ -24,6 +24,14 @@ seeds:
 - 5
 - 6
 - 7
+- 8
+- 9
+- 10
+- 11
+- 12
+- 13
+- 14
+- 15
 total_timesteps: 100000
 feedback_k: 4
 rating_classes: 5
