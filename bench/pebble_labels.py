@@ -64,6 +64,13 @@ def _sac_kwargs(args: argparse.Namespace, seed: int) -> dict:
     )
 
 
+def _mute(model) -> None:
+    """Log through a silent SB3 Logger, so a run leaves no SB3-<date> folder in /tmp."""
+    from stable_baselines3.common.logger import Logger
+
+    model.set_logger(Logger(folder=None, output_formats=[]))
+
+
 def _evaluate(model, seed: int, episodes: int) -> float:
     import gymnasium as gym
     from stable_baselines3.common.evaluation import evaluate_policy
@@ -82,10 +89,8 @@ def run_sac(args: argparse.Namespace, seed: int) -> dict:
 
     torch.set_num_threads(1)
     start = time.perf_counter()
-    from stable_baselines3.common.logger import Logger
-
     model = SAC("MlpPolicy", gym.make(ENV_ID), **_sac_kwargs(args, seed))
-    model.set_logger(Logger(folder=None, output_formats=[]))  # no SB3-<date> folder in /tmp
+    _mute(model)
     model.learn(args.steps)
     return {"method": "SAC (true reward)", "seed": seed, "labels": 0,
             "return": _evaluate(model, seed, args.eval_episodes),
@@ -101,7 +106,6 @@ def run_pebble(args: argparse.Namespace, seed: int, budget: int, update: str = "
 
     import gymnasium as gym
     import torch
-    from stable_baselines3.common.logger import Logger
 
     from agents import PEBBLE
     from oracles import RecordingTeacher, ScriptedTeacher
@@ -120,7 +124,7 @@ def run_pebble(args: argparse.Namespace, seed: int, budget: int, update: str = "
             reward_update=update, reward_minibatches=args.reward_minibatches,
             **_sac_kwargs(args, seed),
         )
-        model.set_logger(Logger(folder=None, output_formats=[]))  # no SB3-<date> folder in /tmp
+        _mute(model)
         model.learn(args.steps)
         labels = model.labeled_feedback
     return {"method": _pebble_name(update, args), "seed": seed, "labels": labels,

@@ -537,7 +537,7 @@ def run_reward_learning(config: RewardLearningConfig, out_dir: str | Path, verbo
     write_csv(out / "tests.csv", tests, TEST_FIELDS)
     table = reward_learning_table(rows, tests)
     (out / "table.md").write_text(table)
-    figures = _write_figures(rows, out, config)
+    figures = _write_figures(rows, out)
     wall = time.perf_counter() - start
     lines = [
         "# Reward learning: held-out reward quality per label and per person-minute", "",
@@ -565,17 +565,15 @@ def run_reward_learning(config: RewardLearningConfig, out_dir: str | Path, verbo
     return out
 
 
-def _write_figures(rows: list[dict[str, Any]], out: Path, config: RewardLearningConfig
-                   ) -> list[str]:
+def _write_figures(rows: list[dict[str, Any]], out: Path) -> list[str]:
     """Write the figures of a run and return their file names.
 
-    ``reward_quality.png`` shows every task under the config's first teacher (the oracle by
-    default); with several teachers, ``reward_quality_<teacher>.png`` shows each of the others
-    (one figure of every (task, teacher) panel would be too tall to read).
+    ``reward_quality.png`` shows every task under the run's first teacher (the first task's
+    first, the oracle by default); with several teachers, ``reward_quality_<teacher>.png``
+    shows each of the others (one figure of every (task, teacher) panel would be too tall to
+    read).
     """
-    teachers = [t for t in dict.fromkeys(
-        [*config.teachers, *(t for task in config.tasks for t in task.teachers or [])])
-        if any(r["teacher"] == t for r in rows)]
+    teachers = list(dict.fromkeys(r["teacher"] for r in rows))  # in the order the cells ran
     names = ["reward_quality.png"]
     reward_figure(rows, out / names[0], teachers=teachers[:1])
     for teacher in teachers[1:]:

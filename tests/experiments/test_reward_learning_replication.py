@@ -116,6 +116,15 @@ def test_the_command_writes_the_csv(tmp_path, capsys):
 
 
 
+SAVED_KEYS = ("task", "teacher", "ladder", "metric", "pairs", "same", "reversed", "verdict")
+"""The columns of a committed replication.csv that its regeneration must repeat."""
+
+
+def _fields(rows, keys):
+    """The rows (from a CSV or from :func:`replication`) reduced to ``keys``, as text."""
+    return [{k: str(r[k]) for k in keys} for r in rows]
+
+
 def test_committed_replication_matches_the_docs():
     """docs/results/reward_learning/replication.csv and the docs' sentences come from the
     committed metrics of both seed sets."""
@@ -130,10 +139,7 @@ def test_committed_replication_matches_the_docs():
     metrics = list(dict.fromkeys(s["metric"] for s in saved))
     assert "spearman" in metrics
     rows = [r for m in metrics for r in replication(first, second, m)]
-    assert [{k: s[k] for k in ("task", "teacher", "ladder", "metric", "pairs", "same",
-                               "reversed", "verdict")} for s in saved] == [
-        {k: str(r[k]) for k in ("task", "teacher", "ladder", "metric", "pairs", "same",
-                                "reversed", "verdict")} for r in rows]
+    assert _fields(saved, SAVED_KEYS) == _fields(rows, SAVED_KEYS)
     page = (root / "docs" / "reward_learning.md").read_text()
     for line in replication_lines(rows):
         assert line in page
@@ -177,10 +183,7 @@ def test_committed_ladder_replication_splits_its_seeds_and_matches_the_docs():
     metrics = list(dict.fromkeys(s["metric"] for s in saved))
     again = [r for m in metrics for r in replication(first, second, m)]
     assert len({(r["task"], r["teacher"]) for r in again}) > 4  # more teachers than the oracle
-    assert [{k: s[k] for k in ("task", "teacher", "ladder", "metric", "pairs", "same",
-                               "reversed", "apart", "verdict")} for s in saved] == [
-        {k: str(r[k]) for k in ("task", "teacher", "ladder", "metric", "pairs", "same",
-                                "reversed", "apart", "verdict")} for r in again]
+    assert _fields(saved, (*SAVED_KEYS, "apart")) == _fields(again, (*SAVED_KEYS, "apart"))
     assert (results / "replication_table.md").read_text() == replication_table(again)
     page = (root / "docs" / "reward_learning.md").read_text()
     assert "results/reward_learning_ladder/replication_table.md" in page
