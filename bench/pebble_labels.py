@@ -372,7 +372,7 @@ def write_tables(path: Path, bound: float = 0.1) -> tuple[Path, Path]:
     for t, p in zip(tests, holm([t["p"] for t in tests]), strict=True):
         t["p_holm"] = p
         t["verdict"] = verdict(t["mean_diff"], p, t["p_tost"], t["n"])
-        for key in ("mean_diff", "ci_low", "ci_high", "p", "p_tost", "p_holm"):
+        for key in ("mean_diff", "ci_low", "ci_high", "p", "p_tost", "p_holm", "tost_margin"):
             t[key] = round(t[key], 4) if np.isfinite(t[key]) else ""
     out = []
     for name, table in (("summary", summary), ("tests", tests)):

@@ -516,7 +516,7 @@ def run_feedback_kinds(config: FeedbackKindsConfig, out_dir: str | Path, verbose
 
 
 TEST_FIELDS = ["task", "budget", "kind", "n", "mean_diff", "ci_low", "ci_high", "p", "p_holm",
-               "verdict", "p_tost", "bound"]
+               "verdict", "p_tost", "bound", "tost_margin"]
 """Columns of ``tests.csv``."""
 
 
@@ -541,7 +541,7 @@ def kind_tests(rows: list[dict[str, Any]], bound: float, alpha: float = 0.05
         seeds = sorted(s for s in mine if s in base and np.isfinite(mine[s])
                        and np.isfinite(base[s]))
         out.append({"task": task, "budget": budget, "kind": kind,
-                    **paired_difference([mine[s] - base[s] for s in seeds], bound),
+                    **paired_difference([mine[s] - base[s] for s in seeds], bound, alpha),
                     "p_holm": math.nan, "verdict": "", "bound": bound})
     for r, ph in zip(out, holm([r["p"] for r in out]), strict=True):
         r["p_holm"] = ph
@@ -556,7 +556,8 @@ def feedback_table(rows: list[dict[str, Any]], config: FeedbackKindsConfig,
     The paired test is each kind's against comparisons (:func:`kind_tests`).
 
     ``vs comparison``: the mean per-seed difference [95 % CI], Holm's p and the verdict
-    (TOST within +-``equivalence_bound`` for ``equivalent``); per person-second, ``norm/h``
+    (TOST within +-``equivalence_bound`` for ``equivalent``; an undecided one also gives the
+    bound it is equivalent within, ``tost_margin``); per person-second, ``norm/h``
     is the mean normalized return per hour of modelled labelling.
     """
     tests = kind_tests(rows, config.equivalence_bound) if tests is None else tests
@@ -582,6 +583,9 @@ def feedback_table(rows: list[dict[str, Any]], config: FeedbackKindsConfig,
                 else:
                     versus = (f"{t['mean_diff']:+.2f} [{t['ci_low']:+.2f}, {t['ci_high']:+.2f}]"
                               f", p {t['p_holm']:.2g}: {t['verdict']}")
+                    if t["verdict"] == "undecided":  # still a conclusion, at a wider bound
+                        versus += f" at +-{t['bound']:g}; equivalent within +-" \
+                                  f"{t['tost_margin']:.2f}"
                 ci = f"[{mean - half:.2f}, {mean + half:.2f}]" if np.isfinite(half) \
                     else f"({too_small(len(v))})"
                 lines.append(f"| {task.env_id} | {kind} | {budget} | {len(v)} | {mean:.2f} "

@@ -35,7 +35,7 @@ FIELDS = ["task", "teacher", "kind", "ladder", "budget", "seed", "answers", "lab
           "person_seconds", "pair_accuracy", "spearman", "epic", "train_accuracy", "seconds"]
 """Columns of ``metrics.csv``."""
 TEST_FIELDS = ["task", "teacher", "ladder", "budget", "metric", "kind", "n", "mean_diff",
-               "ci_low", "ci_high", "p", "p_holm", "verdict", "p_tost"]
+               "ci_low", "ci_high", "p", "p_holm", "verdict", "p_tost", "tost_margin"]
 """Columns of ``tests.csv``."""
 
 
@@ -62,7 +62,7 @@ def paired_tests(rows: list[dict[str, Any]], alpha: float = 0.05, bound: float =
                      and np.isfinite(base[s][metric])]
             d = [mine[s][metric] - base[s][metric] for s in seeds]
             row = {"task": task, "teacher": teacher, "ladder": which, "budget": budget,
-                   "metric": metric, "kind": kind, **paired_difference(d, bound),
+                   "metric": metric, "kind": kind, **paired_difference(d, bound, alpha),
                    "p_holm": math.nan, "verdict": "n < 3"}
             out.append(row)
     for metric in METRICS:

@@ -140,19 +140,24 @@ def holm(pvalues: Sequence[float]) -> list[float]:
     return out.tolist()
 
 
-def paired_difference(differences: Sequence[float], bound: float) -> dict[str, float]:
+def paired_difference(differences: Sequence[float], bound: float, alpha: float = 0.05
+                      ) -> dict[str, float]:
     """Paired t-test and TOST of per-seed differences (a kind minus its baseline, same seed).
 
     Returns ``n``, ``mean_diff`` with its 95 % t interval (``ci_low``, ``ci_high``), ``p``
-    (two-sided :func:`scipy.stats.ttest_1samp` against 0) and ``p_tost`` (two one-sided
-    t-tests against -bound and +bound, each at the level it is compared with; the larger p).
+    (two-sided :func:`scipy.stats.ttest_1samp` against 0), ``p_tost`` (two one-sided
+    t-tests against -bound and +bound, each at the level it is compared with; the larger p)
+    and ``tost_margin``: the smallest bound the data show equivalence within at ``alpha``,
+    |mean| + t(1 - alpha, n - 1) se, the far end of the 1 - 2 alpha interval, so that
+    ``p_tost < alpha`` exactly when ``bound > tost_margin``. An undecided comparison is still a
+    stated conclusion through it: "equivalent within +-tost_margin".
     All NaN below :data:`MIN_N` differences. When every difference is the same value c the
-    t statistics are infinite: p is 1 for c = 0 and 0 otherwise, and p_tost is 0 when
-    |c| < bound and 1 otherwise (the limits as the spread goes to 0).
+    t statistics are infinite: p is 1 for c = 0 and 0 otherwise, p_tost is 0 when
+    |c| < bound and 1 otherwise, and the margin is |c| (the limits as the spread goes to 0).
     """
     d = np.asarray(differences, dtype=float)
     row = {"n": int(d.size), "mean_diff": math.nan, "ci_low": math.nan, "ci_high": math.nan,
-           "p": math.nan, "p_tost": math.nan}
+           "p": math.nan, "p_tost": math.nan, "tost_margin": math.nan}
     if d.size < MIN_N:
         return row
     mean, half = (float(x) for x in mean_ci(d))
@@ -160,11 +165,14 @@ def paired_difference(differences: Sequence[float], bound: float) -> dict[str, f
     if np.ptp(d) == 0:
         row["p"] = 1.0 if mean == 0 else 0.0
         row["p_tost"] = 0.0 if abs(mean) < bound else 1.0
+        row["tost_margin"] = abs(mean)
         return row
     row["p"] = float(stats.ttest_1samp(d, 0.0).pvalue)
     lo = stats.ttest_1samp(d, -bound, alternative="greater").pvalue
     hi = stats.ttest_1samp(d, bound, alternative="less").pvalue
     row["p_tost"] = float(max(lo, hi))
+    se = float(np.std(d, ddof=1)) / math.sqrt(d.size)
+    row["tost_margin"] = abs(mean) + float(stats.t.ppf(1 - alpha, d.size - 1)) * se
     return row
 
 

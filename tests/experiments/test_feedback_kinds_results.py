@@ -40,17 +40,22 @@ def test_committed_table_and_tests_regenerate_from_the_metrics(run):
 def test_the_tier_2_conclusions_in_the_docs_are_the_committed_tests():
     """docs/feedback_kinds.md: at 16 seeds ratings are worse than comparisons (under the
     rational and the noisy teacher), choices and rankings are neither told apart nor shown
-    equivalent within +-0.1."""
+    equivalent within +-0.1, and the page states the wider bound each is equivalent within."""
     run = RESULTS / "feedback_kinds_cartpole_100k"
     with (run / "tests.csv").open() as fh:
-        verdicts = {r["kind"]: (r["verdict"], int(r["n"])) for r in csv.DictReader(fh)}
+        saved = list(csv.DictReader(fh))
+    verdicts = {r["kind"]: (r["verdict"], int(r["n"])) for r in saved}
     assert verdicts == {"rating": ("worse", 16), "choice": ("undecided", 16),
                         "ranking": ("undecided", 16)}
+    margins = {r["kind"]: float(r["tost_margin"]) for r in saved if r["verdict"] == "undecided"}
+    assert all(0.1 < m < 0.25 for m in margins.values())  # wider than the issue's bound
     with (run / "power_seeds0-7.csv").open() as fh:
         need = {int(r["seeds_per_kind"]) for r in csv.DictReader(fh)}
     assert need == {102}
     page = (RESULTS.parent / "feedback_kinds.md").read_text()
     assert "**102 seeds per kind**" in page and "Holm p = 0.035" in page
+    assert (f"+-{margins['choice']:.2f} (choices) and +-{margins['ranking']:.2f} (rankings)"
+            in " ".join(page.split()))
     with (RESULTS / "feedback_kinds_cartpole_100k_noisy" / "tests.csv").open() as fh:
         (noisy,) = list(csv.DictReader(fh))
     assert (noisy["kind"], noisy["verdict"], noisy["n"]) == ("rating", "worse", "16")

@@ -32,6 +32,26 @@ def test_paired_difference_matches_the_t_statistics_by_hand():
     assert paired_difference(d, bound=0.02)["p_tost"] > 0.05  # not within +-0.02
 
 
+def test_the_tost_margin_is_the_bound_where_tost_starts_to_show_equivalence():
+    """``tost_margin`` against the TOST itself: just above it p_tost < 0.05, just below not;
+    found independently by bisection on the bound of the two one-sided tests."""
+    rng = np.random.default_rng(3)
+    for d in ([0.03, -0.01, 0.05, 0.02, 0.0, 0.04], list(rng.normal(-0.2, 0.4, 16))):
+        margin = paired_difference(d, bound=0.1)["tost_margin"]
+        lo, hi = 0.0, 10.0
+        for _ in range(60):  # the smallest bound with max of the two one-sided p < 0.05
+            mid = (lo + hi) / 2
+            if max(_t_p(d, -mid, "greater"), _t_p(d, mid, "less")) < 0.05:
+                hi = mid
+            else:
+                lo = mid
+        assert margin == pytest.approx(hi, abs=1e-9)
+        assert paired_difference(d, bound=margin * 1.001)["p_tost"] < 0.05
+        assert paired_difference(d, bound=margin * 0.999)["p_tost"] > 0.05
+    assert paired_difference([-0.5] * 4, bound=0.1)["tost_margin"] == 0.5
+    assert math.isnan(paired_difference([0.1, 0.2], bound=0.1)["tost_margin"])
+
+
 def test_constant_differences_take_the_limits_and_small_n_gives_nothing():
     zero = paired_difference([0.0, 0.0, 0.0], bound=0.1)  # every seed at the same ceiling
     assert (zero["p"], zero["p_tost"]) == (1.0, 0.0)
