@@ -177,12 +177,22 @@ def reward_figure(rows: list[dict[str, Any]], path: Path, metric: str = "spearma
     save_figure(fig, path, dpi=90)
 
 
+def _widest_margin(tests: list[dict[str, Any]]) -> str:
+    """" (each equivalent within +-M)": the widest TOST margin of the undecided cells, the bound
+    within which every one of them is still shown equivalent; "" without undecided cells."""
+    margins = [t["tost_margin"] for t in tests
+               if t["verdict"] == "undecided" and math.isfinite(t["tost_margin"])]
+    return f" (each equivalent within +-{max(margins):.2f})" if margins else ""
+
+
 def conclusions(rows: list[dict[str, Any]], tests: list[dict[str, Any]],
                 metric: str = "spearman", bound: float = 0.05) -> list[str]:
     """One sentence per question and task, from the tests on ``metric``.
 
     Which kind teaches most per label, which per person-minute, per teacher, and whether the
-    teacher's noise changes the answer (the same best kind under every teacher or not).
+    teacher's noise changes the answer (the same best kind under every teacher or not). The
+    undecided cells are still bounded: the widest bound any of them needs to be shown
+    equivalent (``tost_margin``).
     """
     lines = []
     cells = _cell_rows(rows)
@@ -210,7 +220,7 @@ def conclusions(rows: list[dict[str, Any]], tests: list[dict[str, Any]],
                     f"against comparisons, of {len(mine_t)} budget x kind cells: "
                     f"{counts['better']} better, {counts['worse']} worse, "
                     f"{counts['equivalent']} equivalent within +-{bound:g}, "
-                    f"{counts['undecided']} undecided"
+                    f"{counts['undecided']} undecided" + _widest_margin(mine_t)
                     + (f", {counts['n < 3']} with n < 3" if counts["n < 3"] else "") + ")")
             if per_teacher:
                 same = ("" if len(per_teacher) < 2 else
