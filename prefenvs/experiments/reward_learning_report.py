@@ -178,8 +178,11 @@ def reward_figure(rows: list[dict[str, Any]], path: Path, metric: str = "spearma
 
 
 def _widest_margin(tests: list[dict[str, Any]]) -> str:
-    """" (each equivalent within +-M)": the widest TOST margin of the undecided cells, the bound
-    within which every one of them is still shown equivalent; "" without undecided cells."""
+    """The widest TOST margin of the undecided cells, as " (each equivalent within +-M)".
+
+    M is the bound within which every one of them is still shown equivalent; "" without
+    undecided cells.
+    """
     margins = [t["tost_margin"] for t in tests
                if t["verdict"] == "undecided" and math.isfinite(t["tost_margin"])]
     return f" (each equivalent within +-{max(margins):.2f})" if margins else ""
