@@ -39,7 +39,7 @@ import importlib
 import math
 import time
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field, model_validator
@@ -153,6 +153,10 @@ class FeedbackTaskConfig(StrictModel):
 
 class FeedbackKindsConfig(StrictModel):
     """Tasks x kinds x budgets x seeds, one SAC and env-step budget."""
+
+    growable_lists: ClassVar[tuple[str, ...]] = ("seeds", "budgets", "kinds")
+    """Lists a resumed run may grow (:func:`prefenvs.experiments.runs.claim_run_folder`):
+    each run is one (task, kind, budget, seed), so added ones run and the earlier ones stay."""
 
     experiment: Literal["feedback_kinds"] = "feedback_kinds"
     tasks: list[FeedbackTaskConfig] = Field(min_length=1)

@@ -165,8 +165,11 @@ def claim_run_folder(out_dir: Path, config: BaseModel, resumable: bool, fresh: b
       the run starts in an empty folder: ``("moved", old folder's new path)``.
     - An earlier run of the same resolved config, of a kind that resumes:
       ``("resume", None)``; the runner picks up its checkpoints and labels. So does a config
-      that differs only by more ``seeds`` (every earlier seed kept, say after a power
-      analysis): the earlier seeds' runs are kept and the new ones run.
+      that differs only by lists that grew, every earlier entry kept: more ``seeds`` (say
+      after a power analysis), and for a config class that names more in its
+      ``growable_lists`` (``feedback_kinds``: also ``budgets`` and ``kinds``, since each of its
+      runs is one (task, kind, budget, seed) whatever the others are). The earlier runs are
+      kept and the new ones run.
     - An earlier run of a kind that cannot resume and holds no labels: ``("new", None)``; its
       files are overwritten.
 
@@ -187,7 +190,8 @@ def claim_run_folder(out_dir: Path, config: BaseModel, resumable: bool, fresh: b
     if not resumable:
         return "new", None
     before, now = read_yaml(saved), config.model_dump(mode="json")
-    if before != now and not _more_seeds(before, now):
+    growable = getattr(type(config), "growable_lists", ("seeds",))
+    if before != now and not _grown(before, now, growable):
         raise ConfigError(
             f"{out} holds a run of another config ({saved} differs from this one); run with "
             f"--fresh to start over (the old folder is kept as {out}.attempt-N) or choose "
@@ -196,13 +200,24 @@ def claim_run_folder(out_dir: Path, config: BaseModel, resumable: bool, fresh: b
     return "resume", None
 
 
-def _more_seeds(before: Any, now: dict[str, Any]) -> bool:
-    """Whether ``now`` is the config ``before`` with seeds added (none removed)."""
-    if not isinstance(before, dict) or "seeds" not in before or "seeds" not in now:
+def _grown(before: Any, now: dict[str, Any], growable: tuple[str, ...]) -> bool:
+    """Whether ``now`` is ``before`` with entries added to some ``growable`` lists.
+
+    None removed from any of them, and nothing else changed.
+    """
+    if not isinstance(before, dict):
         return False
-    rest = {k: v for k, v in before.items() if k != "seeds"}
-    return rest == {k: v for k, v in now.items() if k != "seeds"} and \
-        set(before["seeds"]) <= set(now["seeds"])
+    rest = [k for k in set(before) | set(now) if k not in growable]
+    if any(before.get(k) != now.get(k) for k in rest):
+        return False
+    for key in growable:
+        old, new = before.get(key), now.get(key)
+        if old == new:
+            continue
+        if not isinstance(old, list) or not isinstance(new, list) or \
+                any(entry not in new for entry in old):
+            return False
+    return True
 
 
 def worker_count(workers: int | None, n_tasks: int) -> int:

@@ -139,3 +139,25 @@ def test_a_resumable_run_takes_more_seeds_but_not_fewer_or_other_settings(tmp_pa
         claim_run_folder(out, make(seeds=[0, 1]), resumable=True)  # a seed dropped
     with pytest.raises(ConfigError, match="another config"):
         claim_run_folder(out, make(seeds=[0, 1, 2, 3], budgets=[8]), resumable=True)
+
+
+def test_a_feedback_kinds_run_also_takes_more_budgets_and_kinds(tmp_path):
+    """A ladder rung or a kind added to a feedback_kinds run resumes it (each run is one
+    (task, kind, budget, seed)); a removed one, or a changed setting beside it, is refused."""
+    from oracles.errors import ConfigError
+    from prefenvs.experiments.feedback_kinds import FeedbackKindsConfig
+    from prefenvs.experiments.runs import claim_run_folder, start_run_folder
+
+    def make(**changes):
+        return FeedbackKindsConfig.model_validate({
+            "tasks": [{"env_id": "Pendulum-v1"}], "kinds": ["comparison", "rating"],
+            "budgets": [8], "seeds": [0, 1, 2], **changes})
+
+    out = tmp_path / "run"
+    start_run_folder(out, make())
+    grown = make(budgets=[4, 8], kinds=["comparison", "choice", "rating"], seeds=[0, 1, 2, 3])
+    assert claim_run_folder(out, grown, resumable=True) == ("resume", None)
+    for changed in (make(budgets=[4]), make(kinds=["comparison"]),
+                    make(budgets=[4, 8], total_timesteps=500)):
+        with pytest.raises(ConfigError, match="another config"):
+            claim_run_folder(out, changed, resumable=True)
