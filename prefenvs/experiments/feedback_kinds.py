@@ -11,8 +11,11 @@ for every kind; see :mod:`oracles.simulated.scripted`):
   hidden weights that also make the scalar reward the other kinds' teacher sees;
 - ``sac`` (the normalization, not a feedback kind): SAC on the true reward.
 
-The budgets are query counts, asked in ``rounds`` equal rounds (``reward_batch = budget //
-rounds``), so every budget spreads its queries over the same env steps. The final evaluation
+The budgets are query counts, asked in ``rounds`` rounds (``reward_batch = ceil(budget /
+rounds)``, the last round the rest), so every budget spreads its queries over the same env
+steps. A second ladder, ``minutes``, gives every kind the answers that fill that many modelled
+person-minutes (:func:`answers_for_minutes`), so the kinds also meet at equal person-time;
+its tests pair the kinds at the same minutes. The final evaluation
 return (deterministic policy, true scalar reward) is normalized per task as
 (R - R_random) / (R_sac - R_random), with R_sac the mean over seeds of SAC's and R_random of
 uniform random actions' returns on the same evaluation episodes; a task with a known best
@@ -24,8 +27,8 @@ kind (:func:`measured_seconds`).
 
 ``prefenvs run configs/feedback_kinds.yaml --out DIR`` writes ``config.yaml``,
 ``labels.sqlite``, ``metrics.csv`` (one row per run), ``tests.csv`` and ``table.md`` (per task,
-kind and budget: n, mean normalized return with its 95 % CI, person-seconds; each kind against
-comparisons at the same budget, paired by seed: the difference with its CI, paired t with
+kind and rung: n, mean normalized return with its 95 % CI, person-seconds; each kind against
+comparisons at the same rung, paired by seed: the difference with its CI, paired t with
 Holm's correction, TOST within ``equivalence_bound``), ``normalized_return.png`` (against
 queries and against person-seconds) and ``summary.md``. A re-run into DIR resumes: finished
 runs are kept, the others continue from their last checkpoint and ask again what they asked
@@ -50,6 +53,14 @@ from prefenvs.experiments.checkpoints import (
     start_or_resume,
 )
 from prefenvs.experiments.config import Seed, StrictModel, check_env_id
+from prefenvs.experiments.feedback_kinds_report import (
+    METRIC_FIELDS,
+    TEST_FIELDS,
+    feedback_table,
+    kind_figure,
+    kind_tests,
+    read_feedback_metrics,
+)
 from prefenvs.experiments.pebble import (
     PebbleSettings,
     PpoSettings,
@@ -57,23 +68,13 @@ from prefenvs.experiments.pebble import (
     ScriptedTeacherConfig,
     run_logger,
 )
-from prefenvs.experiments.plotting import band_note, integer_ticks
 from prefenvs.experiments.prefppo_runs import prefppo_builder, train_ppo_baseline
 from prefenvs.experiments.registry import register_experiment
-from prefenvs.experiments.runs import (
-    map_runs,
-    pyplot,
-    read_csv_typed,
-    save_figure,
-    start_run_folder,
-    write_csv,
-    write_summary,
-)
-from prefenvs.experiments.stats import MIN_N, holm, mean_ci, paired_difference, too_small, verdict
+from prefenvs.experiments.runs import map_runs, start_run_folder, write_csv, write_summary
 
 __all__ = ["FeedbackKindsConfig", "FeedbackTaskConfig", "KindTimes", "KINDS", "TEST_FIELDS",
-           "feedback_table", "kind_tests", "measured_seconds", "query_seconds",
-           "read_feedback_metrics", "run_feedback_kinds"]
+           "answers_for_minutes", "feedback_table", "kind_tests", "measured_seconds",
+           "query_seconds", "read_feedback_metrics", "run_feedback_kinds"]
 
 Kind = Literal["comparison", "rating", "choice", "ranking", "text"]
 KINDS: tuple[str, ...] = ("comparison", "rating", "choice", "ranking", "text")
@@ -130,6 +131,15 @@ def query_seconds(kind: str, k: int, watch: float, times: KindTimes) -> float:
     return base + sum(decide(j) for j in range(2, k + 1))
 
 
+def answers_for_minutes(kind: str, minutes: float, k: int, watch: float, times: KindTimes
+                        ) -> int:
+    """Answers of ``kind`` that fill ``minutes`` of modelled person-time (at least 1).
+
+    round(60 m / s), with s the seconds of one answer (:func:`query_seconds`).
+    """
+    return max(1, round(60.0 * minutes / query_seconds(kind, k, watch, times)))
+
+
 class FeedbackTaskConfig(StrictModel):
     """One task of the experiment."""
 
@@ -154,7 +164,7 @@ class FeedbackTaskConfig(StrictModel):
 class FeedbackKindsConfig(StrictModel):
     """Tasks x kinds x budgets x seeds, one SAC and env-step budget."""
 
-    growable_lists: ClassVar[tuple[str, ...]] = ("seeds", "budgets", "kinds")
+    growable_lists: ClassVar[tuple[str, ...]] = ("seeds", "budgets", "minutes", "kinds")
     """Lists a resumed run may grow (:func:`prefenvs.experiments.runs.claim_run_folder`):
     each run is one (task, kind, budget, seed), so added ones run and the earlier ones stay."""
 
@@ -163,8 +173,13 @@ class FeedbackKindsConfig(StrictModel):
     kinds: list[Kind] = list(KINDS)
     budgets: list[int] = Field([20, 60], min_length=1)
     """Queries per run (the ladder)."""
+    minutes: list[int] = Field([], max_length=100)
+    """A second ladder, of modelled person-minutes (:class:`KindTimes`): at each rung every
+    kind gets the answers that fill it (:func:`answers_for_minutes`), so the kinds are compared
+    at equal person-time as well as at equal answers. Empty: none."""
     rounds: int = Field(4, ge=1)
-    """Feedback rounds a budget is spread over (``reward_batch = budget // rounds``)."""
+    """Feedback rounds a budget is spread over (``reward_batch = ceil(budget / rounds)``, the
+    last round asks the rest, so the whole budget is asked)."""
     seeds: list[Seed] = Field([0, 1, 2], min_length=1, max_length=1000)
     total_timesteps: int = Field(3000, ge=1)
     feedback_k: int = Field(4, ge=2, le=6)
@@ -213,6 +228,9 @@ class FeedbackKindsConfig(StrictModel):
         for b in self.budgets:
             if b < self.rounds:
                 raise ValueError(f"every budget must be >= rounds ({self.rounds}), got {b}")
+        for m in self.minutes:
+            if m < 1:
+                raise ValueError(f"every rung of minutes must be >= 1 person-minute, got {m}")
         return self
 
 
@@ -261,8 +279,9 @@ def _random_return(task: FeedbackTaskConfig, episodes: int, seed: int) -> float:
     return ret
 
 
-def _train_one(data: dict[str, Any], task_index: int, kind: str, budget: int, seed: int,
-               out_dir: str, verbose: int) -> dict[str, Any]:
+def _train_one(data: dict[str, Any], task_index: int, kind: str, ladder: str, rung: int,
+               answers: int, seed: int, out_dir: str, verbose: int) -> dict[str, Any]:
+    """One run: ``answers`` queries of ``kind`` (rung ``rung`` of ``ladder``); its result row."""
     import torch as th
 
     from agents.common.fast_sac import FastSAC
@@ -270,7 +289,8 @@ def _train_one(data: dict[str, Any], task_index: int, kind: str, budget: int, se
 
     config = FeedbackKindsConfig.model_validate(data)
     task = config.tasks[task_index]
-    name = f"{task.env_id.replace('/', '_')}_{kind}_b{budget}_seed{seed}"
+    rung_name = f"b{answers}" if ladder == "labels" else f"m{rung}"
+    name = f"{task.env_id.replace('/', '_')}_{kind}_{rung_name}_seed{seed}"
     checkpoint = LearningCheckpoint(Path(out_dir) / "checkpoints" / name)
     finished = checkpoint.result()
     if finished is not None:
@@ -280,7 +300,7 @@ def _train_one(data: dict[str, Any], task_index: int, kind: str, budget: int, se
     eval_env = _make_env(task, seed + 10_000)
     sac = config.sac.model_dump()
     net_arch = sac.pop("net_arch")
-    base = {"task": task.env_id, "kind": kind, "budget": budget, "seed": seed}
+    base = {"task": task.env_id, "kind": kind, "ladder": ladder, "budget": rung, "seed": seed}
     start = time.perf_counter()
     if kind == "sac":
         core, precision = sac.pop("sac_core"), sac.pop("sac_precision")
@@ -321,8 +341,8 @@ def _train_one(data: dict[str, Any], task_index: int, kind: str, budget: int, se
     store = Path(out_dir) / "labels.sqlite"
     recorder = _people(config, task, store, session) or RecordingTeacher(
         teacher, store, session=session, reuse_answers=True)
-    settings = {**config.pebble.model_dump(), "max_feedback": budget,
-                "reward_batch": budget // config.rounds}
+    settings = {**config.pebble.model_dump(), "max_feedback": answers,
+                "reward_batch": math.ceil(answers / config.rounds)}
     common = dict(**settings, **sac, policy_kwargs={"net_arch": net_arch}, seed=seed,
                   verbose=max(0, verbose - 1))
     learner: Any = MOSAIC if kind == "text" else PEBBLE
@@ -430,17 +450,21 @@ def measured_seconds(store: str | Path, teacher_prefix: str = "human:") -> dict[
     return {k: float(np.median(v)) for k, v in gaps.items()}
 
 
-def _runs(config: FeedbackKindsConfig) -> list[tuple[int, str, int, int]]:
+def _runs(config: FeedbackKindsConfig) -> list[tuple[int, str, str, int, int, int]]:
+    """(task index, kind, ladder, rung, answers, seed) of every run, the baselines first."""
     runs = []
     for ti, task in enumerate(config.tasks):
         if task.max_return is None:  # the baseline is the normalizer
-            runs.extend((ti, "sac", 0, seed) for seed in config.seeds)
+            runs.extend((ti, "sac", "labels", 0, 0, seed) for seed in config.seeds)
+        watch = _watch_seconds(task, config.pebble.segment_len) if config.minutes else 0.0
         for kind in config.kinds:
             if kind == "text" and task.weights is None:
                 continue  # text needs named objectives
             for budget in config.budgets:
-                for seed in config.seeds:
-                    runs.append((ti, kind, budget, seed))
+                runs.extend((ti, kind, "labels", budget, budget, seed) for seed in config.seeds)
+            for m in config.minutes:
+                answers = answers_for_minutes(kind, m, config.feedback_k, watch, config.times)
+                runs.extend((ti, kind, "minutes", m, answers, seed) for seed in config.seeds)
     return runs
 
 
@@ -457,8 +481,8 @@ def run_feedback_kinds(config: FeedbackKindsConfig, out_dir: str | Path, verbose
     data = config.model_dump(mode="json")
     runs = _runs(config)
     workers = 1 if config.answered_by != "scripted" else config.workers
-    results = map_runs(_train_one, [(data, ti, k, b, s, str(out), verbose)
-                                    for ti, k, b, s in runs],
+    results = map_runs(_train_one, [(data, ti, k, ladder, rung, n, s, str(out), verbose)
+                                    for ti, k, ladder, rung, n, s in runs],
                        workers, progress="runs" if verbose >= 1 else None)
     page = _PAGES.pop(str(out / "labels.sqlite"), None)
     if page is not None:
@@ -483,22 +507,23 @@ def run_feedback_kinds(config: FeedbackKindsConfig, out_dir: str | Path, verbose
         per = query_seconds(r["kind"], config.feedback_k, watch[r["task"]], config.times)
         rows.append({**{k: r[k] for k in ("task", "kind", "budget", "seed", "queries",
                                           "labels", "eval_return")},
+                     "ladder": r.get("ladder", "labels"),  # results finished before it
                      "person_seconds": per * r["queries"], "normalized_return": norm,
                      "sac_return": ref["eval_return"], "random_return": ref["random_return"],
                      "seconds": r["seconds"]})
-    write_csv(out / "metrics.csv", rows,
-              ["task", "kind", "budget", "seed", "queries", "labels", "person_seconds",
-               "eval_return", "normalized_return", "sac_return", "random_return", "seconds"])
+    write_csv(out / "metrics.csv", rows, METRIC_FIELDS)
     tests = kind_tests(rows, config.equivalence_bound)
     write_csv(out / "tests.csv", tests, TEST_FIELDS)
     table = feedback_table(rows, config, tests)
     (out / "table.md").write_text(table)
-    _figure(rows, config, out / "normalized_return.png")
+    kind_figure(rows, config, out / "normalized_return.png")
     measured = measured_seconds(out / "labels.sqlite")
     lines = [
         "# Feedback kinds: normalized return per query and per person-second", "",
         f"- tasks {[t.env_id for t in config.tasks]}; kinds {config.kinds}; budgets "
-        f"{config.budgets} queries in {config.rounds} rounds; seeds {config.seeds}; "
+        f"{config.budgets} queries in {config.rounds} rounds"
+        + (f" and {config.minutes} modelled person-minutes" if config.minutes else "")
+        + f"; seeds {config.seeds}; "
         f"{config.total_timesteps} env steps per run, the same "
         f"{'PPO' if config.learner == 'prefppo' else 'SAC'}",
         f"- teacher: scripted `{config.teacher.preset}` for every segment kind (MOSAIC's "
@@ -517,126 +542,6 @@ def run_feedback_kinds(config: FeedbackKindsConfig, out_dir: str | Path, verbose
     if verbose >= 1:
         print(f"feedback kinds: results in {out}")
     return out
-
-
-TEST_FIELDS = ["task", "budget", "kind", "n", "mean_diff", "ci_low", "ci_high", "p", "p_holm",
-               "verdict", "p_tost", "bound", "tost_margin"]
-"""Columns of ``tests.csv``."""
-
-
-def kind_tests(rows: list[dict[str, Any]], bound: float, alpha: float = 0.05
-               ) -> list[dict[str, Any]]:
-    """Each kind against comparisons at the same task and budget, paired by seed.
-
-    The seed fixes the env, the teacher's noise and the initial networks of both runs, so the
-    per-seed difference in normalized return is the unit: its mean and 95 % CI, the paired t
-    p, Holm's p over all of the run's tests, TOST against +-``bound`` and the verdict
-    (:func:`prefenvs.experiments.stats.paired_difference`, :func:`~.stats.verdict`).
-    """
-    cells: dict[tuple[str, int, str], dict[int, float]] = {}
-    for r in rows:
-        cells.setdefault((r["task"], r["budget"], r["kind"]), {})[r["seed"]] = \
-            float(r["normalized_return"])
-    out = []
-    for (task, budget, kind), mine in cells.items():
-        base = cells.get((task, budget, "comparison"))
-        if kind == "comparison" or base is None:
-            continue
-        seeds = sorted(s for s in mine if s in base and np.isfinite(mine[s])
-                       and np.isfinite(base[s]))
-        out.append({"task": task, "budget": budget, "kind": kind,
-                    **paired_difference([mine[s] - base[s] for s in seeds], bound, alpha),
-                    "p_holm": math.nan, "verdict": "", "bound": bound})
-    for r, ph in zip(out, holm([r["p"] for r in out]), strict=True):
-        r["p_holm"] = ph
-        r["verdict"] = verdict(r["mean_diff"], ph, r["p_tost"], r["n"], alpha=alpha)
-    return out
-
-
-def feedback_table(rows: list[dict[str, Any]], config: FeedbackKindsConfig,
-                   tests: list[dict[str, Any]] | None = None) -> str:
-    """Markdown: per task, kind and budget, n, mean return [95 % CI], person-s, paired test.
-
-    The paired test is each kind's against comparisons (:func:`kind_tests`).
-
-    ``vs comparison``: the mean per-seed difference [95 % CI], Holm's p and the verdict
-    (TOST within +-``equivalence_bound`` for ``equivalent``; an undecided one also gives the
-    bound it is equivalent within, ``tost_margin``); per person-second, ``norm/h``
-    is the mean normalized return per hour of modelled labelling.
-    """
-    tests = kind_tests(rows, config.equivalence_bound) if tests is None else tests
-    found = {(t["task"], t["budget"], t["kind"]): t for t in tests}
-    lines = ["| task | kind | budget | n | normalized return [95 % CI] | person-s | "
-             "norm/h | vs comparison: difference [95 % CI], Holm p |",
-             "|---|---|---|---|---|---|---|---|"]
-    for task in config.tasks:
-        for kind in config.kinds:
-            for budget in config.budgets:
-                mine = [r for r in rows if r["task"] == task.env_id and r["kind"] == kind
-                        and r["budget"] == budget]
-                if not mine:
-                    continue
-                v = np.array([r["normalized_return"] for r in mine], dtype=float)
-                mean, half = (float(x) for x in mean_ci(v))
-                secs = float(np.mean([r["person_seconds"] for r in mine]))
-                t = found.get((task.env_id, budget, kind))
-                if t is None:
-                    versus = ""
-                elif t["n"] < MIN_N:
-                    versus = too_small(t["n"])
-                else:
-                    versus = (f"{t['mean_diff']:+.2f} [{t['ci_low']:+.2f}, {t['ci_high']:+.2f}]"
-                              f", p {t['p_holm']:.2g}: {t['verdict']}")
-                    if t["verdict"] == "undecided":  # still a conclusion, at a wider bound
-                        versus += f" at +-{t['bound']:g}; equivalent within +-" \
-                                  f"{t['tost_margin']:.2f}"
-                ci = f"[{mean - half:.2f}, {mean + half:.2f}]" if np.isfinite(half) \
-                    else f"({too_small(len(v))})"
-                lines.append(f"| {task.env_id} | {kind} | {budget} | {len(v)} | {mean:.2f} "
-                             f"{ci} | {secs:.0f} | {3600 * mean / secs if secs else 0:.2f} | "
-                             f"{versus} |")
-    return "\n".join(lines) + "\n"
-
-
-def read_feedback_metrics(path: str | Path) -> list[dict[str, Any]]:
-    """The rows of a run's ``metrics.csv`` with their types, as :func:`feedback_table` takes.
-
-    So a committed ``metrics.csv`` regenerates its ``table.md`` and ``tests.csv``
-    (``tests/experiments/test_feedback_kinds_results.py``).
-    """
-    return read_csv_typed(path, ints={"budget", "seed", "queries", "labels"},
-                          text={"task", "kind"})
-
-
-def _figure(rows: list[dict[str, Any]], config: FeedbackKindsConfig, path: Path) -> None:
-    tasks = [t.env_id for t in config.tasks]
-    fig, axes = pyplot().subplots(len(tasks), 2, figsize=(11, 3.6 * len(tasks)), squeeze=False)
-    for i, task in enumerate(tasks):
-        for kind in config.kinds:
-            pts = []
-            for budget in config.budgets:
-                mine = [r for r in rows if r["task"] == task and r["kind"] == kind
-                        and r["budget"] == budget]
-                if mine:
-                    v = np.array([r["normalized_return"] for r in mine], dtype=float)
-                    m, h = mean_ci(v)
-                    pts.append((budget, float(np.mean([r["person_seconds"] for r in mine])),
-                                float(m), float(np.nan_to_num(h))))
-            if not pts:
-                continue
-            b, s, m, h = (np.array(x) for x in zip(*pts, strict=True))
-            axes[i, 0].errorbar(b, m, yerr=h, marker="o", capsize=3, label=kind)
-            axes[i, 1].errorbar(s / 60, m, yerr=h, marker="o", capsize=3, label=kind)
-        axes[i, 0].set_xlabel("queries")
-        integer_ticks(axes[i, 0])
-        axes[i, 1].set_xlabel("modelled person-minutes [min]")
-        for ax in axes[i]:
-            ax.set_ylabel(f"normalized return\n{task}")
-            ax.axhline(1.0, color="grey", lw=0.8, ls="--")
-            ax.grid(alpha=0.3)
-        axes[i, 0].legend(fontsize=8, title=band_note(len(config.seeds), what="bars"),
-                          title_fontsize=8)
-    save_figure(fig, path, dpi=100)
 
 
 def _run_config(config: FeedbackKindsConfig, out_dir: Path, verbose: int) -> Path:

@@ -16,6 +16,14 @@ from prefenvs.experiments.feedback_kinds import (
 )
 from prefenvs.experiments.registry import experiment_kind
 
+TINY_LEARNER = {
+    "pebble": {"num_interact": 80, "segment_len": 10, "large_batch": 2, "unsup_steps": 100,
+               "reward_hidden": [8], "reward_max_epochs": 5},
+    "sac": {"learning_starts": 100, "batch_size": 16, "buffer_size": 1000, "net_arch": [8],
+            "device": "cpu"},
+}
+"""PEBBLE and SAC small enough for a 300-step Pendulum run in seconds."""
+
 
 def test_query_seconds_closed_form():
     t, w = KindTimes(), 2.0
@@ -35,10 +43,7 @@ def test_tiny_run_writes_its_table_and_resumes(tmp_path):
         "tasks": [{"env_id": "Pendulum-v1", "rating_range": [-16.2736044, 0.0]}],
         "kinds": ["rating", "ranking"], "budgets": [4], "rounds": 2, "seeds": [0],
         "total_timesteps": 300, "feedback_k": 3, "workers": 1, "eval_episodes": 1,
-        "pebble": {"num_interact": 80, "segment_len": 10, "large_batch": 2, "unsup_steps": 100,
-                   "reward_hidden": [8], "reward_max_epochs": 5},
-        "sac": {"learning_starts": 100, "batch_size": 16, "buffer_size": 1000, "net_arch": [8],
-                "device": "cpu"},
+        **TINY_LEARNER,
     })
     out = run_feedback_kinds(config, tmp_path / "run", verbose=0)
     with (out / "metrics.csv").open() as fh:
@@ -77,10 +82,7 @@ def test_a_person_at_the_terminal_answers_every_segment_kind(tmp_path, monkeypat
         "kinds": ["rating", "choice", "ranking"], "budgets": [4], "rounds": 2, "seeds": [0],
         "total_timesteps": 300, "feedback_k": 3, "eval_episodes": 1,
         "answered_by": "terminal", "labeller": "erin",
-        "pebble": {"num_interact": 80, "segment_len": 10, "large_batch": 2, "unsup_steps": 100,
-                   "reward_hidden": [8], "reward_max_epochs": 5},
-        "sac": {"learning_starts": 100, "batch_size": 16, "buffer_size": 1000, "net_arch": [8],
-                "device": "cpu"},
+        **TINY_LEARNER,
     })
     keys = ["2"] * 4 + ["3"] * 4 + ["3 1 2"] * 4
     monkeypatch.setattr(sys, "stdin", io.StringIO("".join(k + "\n" for k in keys)))
@@ -137,7 +139,7 @@ def test_a_known_best_return_normalizes_without_a_baseline(tmp_path):
         "sac": {"learning_starts": 100, "batch_size": 16, "buffer_size": 1000, "net_arch": [8],
                 "device": "cpu"},
     })
-    assert [k for _, k, _, _ in _runs(config)] == ["comparison"]  # no true-reward baseline
+    assert [run[1] for run in _runs(config)] == ["comparison"]  # no true-reward baseline
     out = run_feedback_kinds(config, tmp_path / "run", verbose=0)
     with (out / "metrics.csv").open() as fh:
         (row,) = list(csv.DictReader(fh))
@@ -147,3 +149,52 @@ def test_a_known_best_return_normalizes_without_a_baseline(tmp_path):
     assert float(row["normalized_return"]) == pytest.approx(want)
     assert (out / "tests.csv").is_file() and not (out / "checkpoints" / (
         "Pendulum-v1_sac_b0_seed0")).exists()
+
+
+def test_answers_for_minutes_fill_the_rung_with_each_kinds_seconds():
+    """Each kind's answers at a rung cost the rung's person-time within half an answer."""
+    from prefenvs.experiments.feedback_kinds import answers_for_minutes
+
+    t, w = KindTimes(), 2.5  # Pendulum: 50 steps at dt 0.05
+    for kind in ("comparison", "rating", "choice", "ranking", "text"):
+        for minutes in (1, 6, 30):
+            n = answers_for_minutes(kind, minutes, 4, w, t)
+            per = query_seconds(kind, 4, w, t)
+            assert abs(n * per - 60 * minutes) <= per / 2 + 1e-9
+    assert answers_for_minutes("comparison", 6, 4, w, t) == round(360 / (2 * 2.5 * 1.14 + 6))
+    assert answers_for_minutes("ranking", 1, 4, 60.0, t) == 1  # never 0 answers (a 5-min one)
+
+
+def test_a_person_minutes_ladder_pairs_the_kinds_at_equal_person_time(tmp_path):
+    """`minutes` runs every kind with the answers that fill the rung; the table and the
+    tests pair the kinds at the same minutes, beside the answers ladder; ``rounds`` that do
+    not divide a budget still ask all of it."""
+    config = FeedbackKindsConfig.model_validate({
+        "tasks": [{"env_id": "Pendulum-v1", "rating_range": [-16.2736044, 0.0]}],
+        "kinds": ["comparison", "rating"], "budgets": [3], "minutes": [1], "rounds": 2,
+        "seeds": [0, 1, 2], "total_timesteps": 300, "workers": 1, "eval_episodes": 1,
+        **TINY_LEARNER,
+    })
+    from prefenvs.experiments.feedback_kinds import answers_for_minutes
+
+    out = run_feedback_kinds(config, tmp_path / "run", verbose=0)
+    with (out / "metrics.csv").open() as fh:
+        rows = [r for r in csv.DictReader(fh)]
+    watch = 1.0  # 10 steps x 0.05 s is below min_watch
+    for r in rows:
+        want = 3 if r["ladder"] == "labels" else answers_for_minutes(
+            r["kind"], 1, 4, watch, KindTimes())
+        assert int(r["queries"]) == want, r  # 3 answers in 2 rounds: 2 + 1
+        if r["ladder"] == "minutes":
+            assert abs(float(r["person_seconds"]) - 60) <= query_seconds(
+                r["kind"], 4, watch, KindTimes()) / 2
+    assert {(r["kind"], r["ladder"], r["budget"]) for r in rows} == {
+        ("comparison", "labels", "3"), ("rating", "labels", "3"),
+        ("comparison", "minutes", "1"), ("rating", "minutes", "1")}
+    with (out / "tests.csv").open() as fh:
+        tests = {(t["ladder"], t["budget"]): t for t in csv.DictReader(fh)}
+    assert set(tests) == {("labels", "3"), ("minutes", "1")}
+    assert all(t["kind"] == "rating" and t["n"] == "3" for t in tests.values())
+    table = (out / "table.md").read_text()
+    assert "| Pendulum-v1 | rating | 1 min | 3 |" in table
+    assert "| Pendulum-v1 | rating | 3 | 3 |" in table
