@@ -10,8 +10,9 @@ run: ``task``, ``kind``, ``ladder`` (``labels``: the rung ``budget`` is a count 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -19,11 +20,28 @@ from prefenvs.experiments.plotting import band_note, integer_ticks
 from prefenvs.experiments.runs import pyplot, read_csv_typed, save_figure
 from prefenvs.experiments.stats import MIN_N, holm, mean_ci, paired_difference, too_small, verdict
 
-if TYPE_CHECKING:
-    from prefenvs.experiments.feedback_kinds import FeedbackKindsConfig
+__all__ = ["METRIC_FIELDS", "TEST_FIELDS", "ReportConfig", "feedback_table", "kind_figure",
+           "kind_tests", "read_feedback_metrics", "rung_label"]
 
-__all__ = ["METRIC_FIELDS", "TEST_FIELDS", "feedback_table", "kind_figure", "kind_tests",
-           "read_feedback_metrics", "rung_label"]
+
+class _Task(Protocol):
+    env_id: str
+
+
+class ReportConfig(Protocol):
+    """What the report reads of the experiment's config.
+
+    :class:`prefenvs.experiments.feedback_kinds.FeedbackKindsConfig` is one; a protocol, so
+    this module does not import the runner that imports it.
+    """
+
+    tasks: Sequence[_Task]
+    kinds: Sequence[str]
+    budgets: Sequence[int]
+    minutes: Sequence[int]
+    seeds: Sequence[int]
+    equivalence_bound: float
+
 
 METRIC_FIELDS = ["task", "kind", "ladder", "budget", "seed", "queries", "labels",
                  "person_seconds", "eval_return", "normalized_return", "sac_return",
@@ -74,11 +92,11 @@ def kind_tests(rows: list[dict[str, Any]], bound: float, alpha: float = 0.05
     return out
 
 
-def _rungs(config: FeedbackKindsConfig) -> list[tuple[str, int]]:
+def _rungs(config: ReportConfig) -> list[tuple[str, int]]:
     return [("labels", b) for b in config.budgets] + [("minutes", m) for m in config.minutes]
 
 
-def feedback_table(rows: list[dict[str, Any]], config: FeedbackKindsConfig,
+def feedback_table(rows: list[dict[str, Any]], config: ReportConfig,
                    tests: list[dict[str, Any]] | None = None) -> str:
     """Markdown: per task, kind and rung, n, mean return [95 % CI], person-s, paired test.
 
@@ -152,7 +170,7 @@ def _points(rows: list[dict[str, Any]], task: str, kind: str, ladder: str,
     return pts
 
 
-def kind_figure(rows: list[dict[str, Any]], config: FeedbackKindsConfig, path: Path) -> None:
+def kind_figure(rows: list[dict[str, Any]], config: ReportConfig, path: Path) -> None:
     """Normalized return against answers (left) and modelled person-minutes (right).
 
     One row of panels per task; the person-minutes ladder's runs, when there are any, are
