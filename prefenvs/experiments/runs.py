@@ -189,7 +189,7 @@ def claim_run_folder(out_dir: Path, config: BaseModel, resumable: bool, fresh: b
         return "moved", move_aside(out)
     if not resumable:
         return "new", None
-    before, now = read_yaml(saved), config.model_dump(mode="json")
+    before, now = _as_now(read_yaml(saved), config), config.model_dump(mode="json")
     growable = getattr(type(config), "growable_lists", ("seeds",))
     if before != now and not _grown(before, now, growable):
         raise ConfigError(
@@ -198,6 +198,19 @@ def claim_run_folder(out_dir: Path, config: BaseModel, resumable: bool, fresh: b
             "another --out"
         )
     return "resume", None
+
+
+def _as_now(saved: Any, config: BaseModel) -> Any:
+    """The saved config as this version of its class reads it, defaults filled in.
+
+    A folder written before a setting existed has no key for it; read through the class it
+    gets the default, which is what that run used. A saved config the class no longer takes
+    is compared as it is (and so differs).
+    """
+    try:
+        return type(config).model_validate(saved).model_dump(mode="json")
+    except ValueError:
+        return saved
 
 
 def _grown(before: Any, now: dict[str, Any], growable: tuple[str, ...]) -> bool:

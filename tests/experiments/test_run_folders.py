@@ -9,6 +9,7 @@ import re
 import sqlite3
 
 import pytest
+import yaml
 
 from oracles.errors import RunFolderBusy, RunFolderError
 from prefenvs.experiments.cli import main
@@ -161,3 +162,22 @@ def test_a_feedback_kinds_run_also_takes_more_budgets_and_kinds(tmp_path):
                     make(budgets=[4, 8], total_timesteps=500)):
         with pytest.raises(ConfigError, match="another config"):
             claim_run_folder(out, changed, resumable=True)
+
+
+def test_a_folder_from_before_a_setting_existed_resumes_with_its_default(tmp_path):
+    """A config.yaml without a key that a later version added (here ``minutes``) is read with
+    that key's default, so the folder resumes and may grow it."""
+    from prefenvs.experiments.feedback_kinds import FeedbackKindsConfig
+    from prefenvs.experiments.runs import claim_run_folder, start_run_folder
+
+    config = FeedbackKindsConfig.model_validate({
+        "tasks": [{"env_id": "Pendulum-v1"}], "kinds": ["comparison"], "budgets": [8],
+        "seeds": [0, 1, 2]})
+    out = tmp_path / "run"
+    start_run_folder(out, config)
+    saved = yaml.safe_load((out / "config.yaml").read_text())
+    del saved["minutes"]
+    (out / "config.yaml").write_text(yaml.safe_dump(saved))
+    assert claim_run_folder(out, config, resumable=True) == ("resume", None)
+    grown = config.model_copy(update={"minutes": [6]})
+    assert claim_run_folder(out, grown, resumable=True) == ("resume", None)
