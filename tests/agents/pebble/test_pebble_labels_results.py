@@ -13,7 +13,8 @@ import pytest
 from scipy import stats
 
 ROOT = Path(__file__).resolve().parents[3]
-RAW = ROOT / "bench" / "results" / "pebble_labels.csv"
+RAWS = sorted((ROOT / "bench" / "results").glob("pebble_labels*.csv"))
+RAWS = [p for p in RAWS if not p.stem.endswith(("_summary", "_tests"))]
 
 
 @pytest.fixture
@@ -57,9 +58,26 @@ def test_summary_and_paired_tests_of_a_small_raw_csv(tmp_path, bench):
     assert row["verdict"] == "better"
 
 
-@pytest.mark.skipif(not RAW.exists(), reason="the bench's results are not committed")
-def test_committed_tables_are_the_raw_csvs(tmp_path, bench):
-    copy = tmp_path / RAW.name
-    copy.write_text(RAW.read_text())
+@pytest.mark.parametrize("raw", RAWS, ids=[p.stem for p in RAWS])
+def test_committed_tables_are_the_raw_csvs(tmp_path, bench, raw):
+    copy = tmp_path / raw.name
+    copy.write_text(raw.read_text())
     for made in bench.write_tables(copy):
-        assert made.read_text() == (RAW.parent / made.name).read_text(), made.name
+        assert made.read_text() == (raw.parent / made.name).read_text(), made.name
+
+
+def test_the_docs_reading_of_the_100_label_anchor_is_its_csv():
+    """docs/pebble.md: at 100 labels PEBBLE is ahead of imitation, with the per-seed counts."""
+    raw = ROOT / "bench" / "results" / "pebble_labels_b100.csv"
+    with raw.open() as fh:
+        rows = list(csv.DictReader(fh))
+    norm = {m: [float(r["normalized"]) for r in rows if r["method"] == m]
+            for m in ("PEBBLE", "imitation PreferenceComparisons")}
+    assert sum(v >= 0.96 for v in norm["PEBBLE"]) == 7
+    imitation = norm["imitation PreferenceComparisons"]
+    assert sum(v >= 0.96 for v in imitation) == 2 and sum(v <= 0.05 for v in imitation) == 5
+    with (raw.parent / "pebble_labels_b100_tests.csv").open() as fh:
+        (test,) = list(csv.DictReader(fh))
+    assert test["verdict"] == "better"
+    page = " ".join((ROOT / "docs" / "pebble.md").read_text().split())
+    assert f"p = {float(test['p']):.4f} (one test)" in page
