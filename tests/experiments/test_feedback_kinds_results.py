@@ -60,3 +60,30 @@ def test_the_tier_2_conclusions_in_the_docs_are_the_committed_tests():
         (noisy,) = list(csv.DictReader(fh))
     assert (noisy["kind"], noisy["verdict"], noisy["n"]) == ("rating", "worse", "16")
     assert float(noisy["mean_diff"]) < 0 and f"p = {float(noisy['p_holm']):.3f}" in page
+
+
+def test_the_sac_tier_2_conclusions_in_the_docs_are_the_committed_tests():
+    """docs/feedback_kinds.md and the README: on Pendulum the choice is better per label at 20
+    answers and equivalent at 100; per person-minute no kind is better than comparisons; the
+    power analysis from seeds 0-7 asks 8 paired seeds for the choice."""
+    run = RESULTS / "feedback_kinds_pendulum"
+    with (run / "tests.csv").open() as fh:
+        tests = {(r["ladder"], int(r["budget"]), r["kind"]): r for r in csv.DictReader(fh)}
+    assert {k: t["verdict"] for k, t in tests.items()} == {
+        ("labels", 20, "choice"): "better", ("labels", 100, "choice"): "equivalent",
+        ("labels", 20, "rating"): "undecided", ("labels", 100, "rating"): "undecided",
+        ("minutes", 6, "choice"): "undecided", ("minutes", 15, "choice"): "undecided",
+        ("minutes", 6, "rating"): "undecided", ("minutes", 15, "rating"): "undecided"}
+    assert all(int(t["n"]) == 16 for t in tests.values())
+    assert not any(t["verdict"] == "better" for k, t in tests.items() if k[0] == "minutes")
+    page = " ".join((RESULTS.parent / "feedback_kinds.md").read_text().split())
+    better = tests[("labels", 20, "choice")]
+    assert f"Holm p = {float(better['p_holm']):.3f}" in page
+    rating = tests[("labels", 100, "rating")]
+    assert f"Holm's p over the eight tests is {float(rating['p_holm']):.3f}" in page
+    for rung in (6, 15):
+        margin = float(tests[("minutes", rung, "choice")]["tost_margin"])
+        assert f"equivalent within +-{margin:.2f}" in page
+    with (run / "power_seeds0-7.csv").open() as fh:
+        paired = {r["kind"]: r["paired_seeds"] for r in csv.DictReader(fh)}
+    assert paired["choice"] == "8" and "**8 paired seeds**" in page
