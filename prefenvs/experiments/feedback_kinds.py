@@ -42,7 +42,7 @@ import importlib
 import math
 import time
 from pathlib import Path
-from typing import Any, ClassVar, Literal
+from typing import Annotated, Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field, model_validator
@@ -59,6 +59,7 @@ from prefenvs.experiments.feedback_kinds_report import (
     feedback_table,
     kind_figure,
     kind_tests,
+    ladder_of,
     read_feedback_metrics,
 )
 from prefenvs.experiments.pebble import (
@@ -173,7 +174,7 @@ class FeedbackKindsConfig(StrictModel):
     kinds: list[Kind] = list(KINDS)
     budgets: list[int] = Field([20, 60], min_length=1)
     """Queries per run (the ladder)."""
-    minutes: list[int] = Field([], max_length=100)
+    minutes: list[Annotated[int, Field(ge=1)]] = Field([], max_length=100)
     """A second ladder, of modelled person-minutes (:class:`KindTimes`): at each rung every
     kind gets the answers that fill it (:func:`answers_for_minutes`), so the kinds are compared
     at equal person-time as well as at equal answers. Empty: none."""
@@ -228,9 +229,6 @@ class FeedbackKindsConfig(StrictModel):
         for b in self.budgets:
             if b < self.rounds:
                 raise ValueError(f"every budget must be >= rounds ({self.rounds}), got {b}")
-        for m in self.minutes:
-            if m < 1:
-                raise ValueError(f"every rung of minutes must be >= 1 person-minute, got {m}")
         return self
 
 
@@ -450,20 +448,31 @@ def measured_seconds(store: str | Path, teacher_prefix: str = "human:") -> dict[
     return {k: float(np.median(v)) for k, v in gaps.items()}
 
 
-def _runs(config: FeedbackKindsConfig) -> list[tuple[int, str, str, int, int, int]]:
-    """(task index, kind, ladder, rung, answers, seed) of every run, the baselines first."""
+def _watch_by_task(config: FeedbackKindsConfig) -> dict[str, float]:
+    """Seconds to watch one segment once, per task id (:func:`_watch_seconds`)."""
+    return {t.env_id: _watch_seconds(t, config.pebble.segment_len) for t in config.tasks}
+
+
+def _runs(config: FeedbackKindsConfig, watch: dict[str, float] | None = None
+          ) -> list[tuple[int, str, str, int, int, int]]:
+    """(task index, kind, ladder, rung, answers, seed) of every run, the baselines first.
+
+    ``watch``: :func:`_watch_by_task`, which the minutes ladder needs (made here when None).
+    """
+    if watch is None:
+        watch = _watch_by_task(config) if config.minutes else {}
     runs = []
     for ti, task in enumerate(config.tasks):
         if task.max_return is None:  # the baseline is the normalizer
             runs.extend((ti, "sac", "labels", 0, 0, seed) for seed in config.seeds)
-        watch = _watch_seconds(task, config.pebble.segment_len) if config.minutes else 0.0
         for kind in config.kinds:
             if kind == "text" and task.weights is None:
                 continue  # text needs named objectives
             for budget in config.budgets:
                 runs.extend((ti, kind, "labels", budget, budget, seed) for seed in config.seeds)
             for m in config.minutes:
-                answers = answers_for_minutes(kind, m, config.feedback_k, watch, config.times)
+                answers = answers_for_minutes(kind, m, config.feedback_k, watch[task.env_id],
+                                              config.times)
                 runs.extend((ti, kind, "minutes", m, answers, seed) for seed in config.seeds)
     return runs
 
@@ -479,7 +488,8 @@ def run_feedback_kinds(config: FeedbackKindsConfig, out_dir: str | Path, verbose
     """
     out = start_run_folder(out_dir, config)
     data = config.model_dump(mode="json")
-    runs = _runs(config)
+    watch = _watch_by_task(config)
+    runs = _runs(config, watch)
     workers = 1 if config.answered_by != "scripted" else config.workers
     results = map_runs(_train_one, [(data, ti, k, ladder, rung, n, s, str(out), verbose)
                                     for ti, k, ladder, rung, n, s in runs],
@@ -496,7 +506,6 @@ def run_feedback_kinds(config: FeedbackKindsConfig, out_dir: str | Path, verbose
         sac = [r for r in results if r["kind"] == "sac" and r["task"] == task.env_id]
         refs[task.env_id] = {"eval_return": float(np.mean([r["eval_return"] for r in sac])),
                              "random_return": float(np.mean([r["random_return"] for r in sac]))}
-    watch = {t.env_id: _watch_seconds(t, config.pebble.segment_len) for t in config.tasks}
     rows = []
     for r in results:
         if r["kind"] == "sac":
@@ -507,7 +516,7 @@ def run_feedback_kinds(config: FeedbackKindsConfig, out_dir: str | Path, verbose
         per = query_seconds(r["kind"], config.feedback_k, watch[r["task"]], config.times)
         rows.append({**{k: r[k] for k in ("task", "kind", "budget", "seed", "queries",
                                           "labels", "eval_return")},
-                     "ladder": r.get("ladder", "labels"),  # results finished before it
+                     "ladder": ladder_of(r),
                      "person_seconds": per * r["queries"], "normalized_return": norm,
                      "sac_return": ref["eval_return"], "random_return": ref["random_return"],
                      "seconds": r["seconds"]})

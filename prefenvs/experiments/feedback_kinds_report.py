@@ -21,7 +21,7 @@ from prefenvs.experiments.runs import pyplot, read_csv_typed, save_figure
 from prefenvs.experiments.stats import MIN_N, holm, mean_ci, paired_difference, too_small, verdict
 
 __all__ = ["METRIC_FIELDS", "TEST_FIELDS", "ReportConfig", "feedback_table", "kind_figure",
-           "kind_tests", "read_feedback_metrics", "rung_label"]
+           "kind_tests", "ladder_of", "read_feedback_metrics", "rung_label"]
 
 
 class _Task(Protocol):
@@ -52,8 +52,9 @@ TEST_FIELDS = ["task", "ladder", "budget", "kind", "n", "mean_diff", "ci_low", "
 """Columns of ``tests.csv``."""
 
 
-def _ladder(row: dict[str, Any]) -> str:
-    return row.get("ladder") or "labels"  # runs from before the minutes ladder have none
+def ladder_of(row: dict[str, Any]) -> str:
+    """A row's ladder; rows from before the minutes ladder have none and are ``labels``."""
+    return row.get("ladder") or "labels"
 
 
 def rung_label(ladder: str, budget: int) -> str:
@@ -74,7 +75,7 @@ def kind_tests(rows: list[dict[str, Any]], bound: float, alpha: float = 0.05
     """
     cells: dict[tuple[str, str, int, str], dict[int, float]] = {}
     for r in rows:
-        cells.setdefault((r["task"], _ladder(r), r["budget"], r["kind"]), {})[r["seed"]] = \
+        cells.setdefault((r["task"], ladder_of(r), r["budget"], r["kind"]), {})[r["seed"]] = \
             float(r["normalized_return"])
     out = []
     for (task, ladder, budget, kind), mine in cells.items():
@@ -109,7 +110,7 @@ def feedback_table(rows: list[dict[str, Any]], config: ReportConfig,
     is the mean normalized return per hour of modelled labelling.
     """
     tests = kind_tests(rows, config.equivalence_bound) if tests is None else tests
-    found = {(t["task"], _ladder(t), t["budget"], t["kind"]): t for t in tests}
+    found = {(t["task"], ladder_of(t), t["budget"], t["kind"]): t for t in tests}
     lines = ["| task | kind | budget | n | normalized return [95 % CI] | person-s | "
              "norm/h | vs comparison: difference [95 % CI], Holm p |",
              "|---|---|---|---|---|---|---|---|"]
@@ -117,7 +118,7 @@ def feedback_table(rows: list[dict[str, Any]], config: ReportConfig,
         for kind in config.kinds:
             for ladder, budget in _rungs(config):
                 mine = [r for r in rows if r["task"] == task.env_id and r["kind"] == kind
-                        and _ladder(r) == ladder and r["budget"] == budget]
+                        and ladder_of(r) == ladder and r["budget"] == budget]
                 if not mine:
                     continue
                 v = np.array([r["normalized_return"] for r in mine], dtype=float)
@@ -152,7 +153,7 @@ def read_feedback_metrics(path: str | Path) -> list[dict[str, Any]]:
     rows = read_csv_typed(path, ints={"budget", "seed", "queries", "labels"},
                           text={"task", "kind", "ladder"})
     for r in rows:
-        r["ladder"] = _ladder(r)
+        r["ladder"] = ladder_of(r)
     return rows
 
 
@@ -162,7 +163,7 @@ def _points(rows: list[dict[str, Any]], task: str, kind: str, ladder: str,
     pts = []
     for budget in rungs:
         mine = [r for r in rows if r["task"] == task and r["kind"] == kind
-                and _ladder(r) == ladder and r["budget"] == budget]
+                and ladder_of(r) == ladder and r["budget"] == budget]
         if mine:
             m, h = mean_ci(np.array([r["normalized_return"] for r in mine], dtype=float))
             pts.append((budget, float(np.mean([r["person_seconds"] for r in mine])),

@@ -171,8 +171,7 @@ def paired_difference(differences: Sequence[float], bound: float, alpha: float =
     lo = stats.ttest_1samp(d, -bound, alternative="greater").pvalue
     hi = stats.ttest_1samp(d, bound, alternative="less").pvalue
     row["p_tost"] = float(max(lo, hi))
-    se = float(np.std(d, ddof=1)) / math.sqrt(d.size)
-    row["tost_margin"] = abs(mean) + float(stats.t.ppf(1 - alpha, d.size - 1)) * se
+    row["tost_margin"] = abs(mean) + float(mean_ci(d, level=1 - 2 * alpha)[1])
     return row
 
 
