@@ -79,10 +79,6 @@ from oracles.queries import Comparison, ComparisonAnswer
 __all__ = ["PEBBLE", "FEEDBACK_KINDS", "INTRINSIC_INPUTS", "IntrinsicInput", "REWARD_UPDATES",
            "RewardUpdate"]
 
-_KIND_METHOD = {"comparison": "comparison", "rating": "rating", "choice": "choice",
-                "ranking": "ranking"}
-"""The query kind (of :data:`oracles.protocols.METHODS`) each feedback kind is asked with."""
-
 RewardUpdate = Literal["full", "bounded"]
 """The type of PEBBLE's ``reward_update`` argument."""
 
@@ -135,7 +131,7 @@ def _check_teacher(teacher: object, kinds: Sequence[str] = ("comparison",)) -> N
     if teacher is None:
         return
     for kind in dict.fromkeys(kinds):
-        method, protocol = METHODS[_KIND_METHOD[kind]]
+        method, protocol = METHODS[kind]  # each kind is asked with its namesake method
         if not isinstance(teacher, protocol):
             raise TypeError(
                 f"teacher must implement oracles.{protocol.__name__} (a {method}(query) method) "

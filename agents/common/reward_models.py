@@ -45,6 +45,7 @@ from torch import nn
 from torch.nn import functional as F
 
 from agents.common.cpu_kernels import bfloat16_autocast_error
+from agents.common.kinds import FEEDBACK_KINDS
 
 __all__ = [
     "ExtraLoss",
@@ -104,8 +105,6 @@ def preference_accuracy(returns0: np.ndarray, returns1: np.ndarray, mu: np.ndarr
     return float(np.mean(correct[..., strict]))
 
 
-FEEDBACK_KINDS: tuple[str, ...] = ("comparison", "rating", "choice", "ranking")
-"""Kinds of segment feedback :meth:`RewardEnsemble.train_feedback` learns from."""
 
 RATING_SHARPNESS = 100.0
 """Default k of the RbRL rating probability (see the module docstring). The paper tunes k per

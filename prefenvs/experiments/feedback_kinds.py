@@ -52,6 +52,7 @@ from typing import Annotated, Any, ClassVar, Literal
 import numpy as np
 from pydantic import Field, model_validator
 
+from agents.common.kinds import LABEL_KINDS, LabelKind
 from oracles.errors import FeedbackBudgetWarning
 from prefenvs.experiments.checkpoints import (
     LearningCheckpoint,
@@ -104,8 +105,8 @@ __all__ = ["FeedbackKindsConfig", "FeedbackTaskConfig", "KindTimes", "KINDS", "T
            "answers_for_minutes", "feedback_table", "kind_tests", "measured_seconds",
            "query_seconds", "read_feedback_metrics", "run_feedback_kinds"]
 
-Kind = Literal["comparison", "rating", "choice", "ranking", "text"]
-KINDS: tuple[str, ...] = ("comparison", "rating", "choice", "ranking", "text")
+Kind = LabelKind
+KINDS: tuple[str, ...] = LABEL_KINDS
 """Feedback kinds the experiment compares (``text`` on multi-objective tasks only)."""
 METRICS = ("queries", "labels", "person_seconds", "eval_return", "normalized_return")
 

@@ -12,6 +12,7 @@ from typing import Any, Literal
 
 from pydantic import Field, model_validator
 
+from agents.common.kinds import LabelKind
 from prefenvs.experiments.claims import (
     ReplicationSettings,
     check_effects,
@@ -26,7 +27,7 @@ from prefenvs.experiments.segment_pools import BehaviourConfig, PoolSettings
 __all__ = ["EpicSettings", "FitCheck", "Kind", "RewardLearningConfig", "RewardSettings",
            "RewardTaskConfig", "TEXT_TEACHERS"]
 
-Kind = Literal["comparison", "rating", "choice", "ranking", "text"]
+Kind = LabelKind
 TEXT_TEACHERS: dict[str, float | None] = {"oracle": None, "noisy": 1.0}
 """Teachers whose text kind exists: :class:`oracles.MultiObjectiveTeacher` has B-Pref's
 rational and stochastic (beta) choice, not the other four presets."""

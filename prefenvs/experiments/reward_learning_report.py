@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from agents.common.kinds import LABEL_KINDS
 from prefenvs.experiments.runs import pyplot, read_csv_typed, save_figure
 from prefenvs.experiments.stats import (
     holm,
@@ -33,7 +34,7 @@ from prefenvs.experiments.stats import (
 __all__ = ["FIELDS", "KINDS", "METRICS", "TEST_FIELDS", "conclusions", "holm", "paired_tests",
            "read_metrics", "reward_figure", "reward_learning_table", "versus_cell"]
 
-KINDS: tuple[str, ...] = ("comparison", "rating", "choice", "ranking", "text")
+KINDS: tuple[str, ...] = LABEL_KINDS
 """Feedback kinds (``text`` on multi-objective tasks only)."""
 METRICS: tuple[str, ...] = ("pair_accuracy", "spearman", "epic")
 """Reward-quality scores (EPIC is a distance: lower is better)."""
