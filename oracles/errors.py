@@ -25,6 +25,44 @@ class LabelStoreError(PrefenvsError):
     """A label store is unreadable, of an unknown schema version, or used inconsistently."""
 
 
+class AlreadyAnsweredError(LabelStoreError):
+    """An answer was recorded with ``exclusive=True`` for a query that already has one.
+
+    Raised by :meth:`oracles.labels.store.LabelStore.record_answer`. Attributes
+    ``query_id``, ``seq`` and ``teacher`` name the answer that was there first (so a caller
+    can word its own message, e.g. without the store's path).
+    """
+
+    def __init__(self, message: str, *, query_id: str = "", seq: int = 0, teacher: str = ""):
+        super().__init__(message)
+        self.query_id = query_id
+        self.seq = seq
+        self.teacher = teacher
+
+
+class DuplicateAnswerError(LabelStoreError):
+    """``LabelStore.record_answers`` with ``on_duplicate="error"`` met a stored answer.
+
+    Raised by :meth:`oracles.labels.store.LabelStore.record_answers`, naming the first one.
+    """
+
+
+class ConflictingAnswerError(LabelStoreError):
+    """Two different answers of one teacher to one query at one ``created``; nothing written.
+
+    Raised by :meth:`oracles.labels.store.LabelStore.record_answers` for the second of them.
+
+    Attributes: ``index`` (the refused row), ``seq`` (the answer it contradicts) and
+    ``earlier_index`` (that answer's row in the same call, or None if it was stored before).
+    """
+
+    def __init__(self, message: str, *, index: int, seq: int, earlier_index: int | None):
+        super().__init__(message)
+        self.index = index
+        self.seq = seq
+        self.earlier_index = earlier_index
+
+
 class NoAnswerError(PrefenvsError, LookupError):
     """A replay teacher was asked a query for which it holds no recorded answer."""
 

@@ -87,7 +87,7 @@ def test_record_answers_is_one_transaction_and_skips_or_refuses_duplicates(tmp_p
 
 
 def test_the_same_answer_twice_in_one_clock_tick_is_still_recorded_twice(tmp_path, monkeypatch):
-    import oracles.labels.store as store_module
+    import oracles.labels.store.writes as store_module  # stamps the answers
 
     monkeypatch.setattr(store_module.time, "time", lambda: 1000.0)  # a coarse clock
     with LabelStore(tmp_path / "l.sqlite") as store:
