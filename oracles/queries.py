@@ -191,6 +191,18 @@ class _Query:
         """Deterministic content id: 16 hex digits of the SHA-256 of the canonical payload."""
         return content_id(self.to_payload())
 
+    def check(self, answer: Answer) -> None:  # pragma: no cover - overridden
+        """Raise ValueError unless ``answer`` is a valid answer to this query."""
+        raise NotImplementedError
+
+    def _check_answer_type(self, answer: object) -> None:
+        """Raise ValueError unless ``answer`` is of this query's :attr:`answer_type`."""
+        if type(answer) is not self.answer_type:
+            raise ValueError(
+                f"an answer to a {self.kind} query must be a {self.answer_type.__name__}, "
+                f"got {type(answer).__name__}"
+            )
+
     def __eq__(self, other: object) -> bool:
         if type(other) is not type(self):
             return NotImplemented
@@ -397,6 +409,23 @@ class Choice(_Query):
             context=p["context"],
         )
 
+    def check(self, answer: Answer) -> None:
+        """Raise ValueError unless ``answer`` is a :class:`ChoiceAnswer` that fits this query.
+
+        Its index must be one of the options; "back" must be allowed (:attr:`allow_back`).
+        """
+        self._check_answer_type(answer)
+        n = len(self.options)
+        if answer.back and not self.allow_back:
+            raise ValueError(
+                f"ChoiceAnswer.back is True but query {self.query_id} does not allow going back"
+            )
+        if answer.index is not None and answer.index >= n:
+            raise ValueError(
+                f"ChoiceAnswer.index must be in [0, {n - 1}] for a choice among {n} options, "
+                f"got {answer.index}"
+            )
+
     def __repr__(self) -> str:
         return (
             f"Choice(query_id={self.query_id!r}, options={len(self.options)} x "
@@ -480,6 +509,13 @@ class Rating(_Query):
             context=p["context"],
             scale=p["scale"],
         )
+
+    def check(self, answer: Answer) -> None:
+        """Raise ValueError unless ``answer`` is a :class:`RatingAnswer` on this query's scale."""
+        self._check_answer_type(answer)
+        lo, hi = self.scale
+        if not lo <= answer.stars <= hi:
+            raise ValueError(f"RatingAnswer.stars must be in [{lo}, {hi}], got {answer.stars}")
 
     def __repr__(self) -> str:
         return (
@@ -707,6 +743,41 @@ class Comparison(_Query):
             context=p["context"],
         )
 
+    def check(self, answer: Answer) -> None:
+        """Raise ValueError unless ``answer`` is a :class:`ComparisonAnswer` that fits.
+
+        Per-objective labels must be one per feature (when the query names its features), and
+        highlights must lie within the segments and name a feature or an objective index.
+        """
+        self._check_answer_type(answer)
+        features = self.features
+        n_obj = len(features) if features is not None else None
+        if answer.per_objective is not None:
+            if n_obj is not None and len(answer.per_objective) != n_obj:
+                raise ValueError(
+                    f"ComparisonAnswer.per_objective must have one label per feature "
+                    f"({n_obj}: {list(features)}), got {len(answer.per_objective)}"
+                )
+            n_obj = len(answer.per_objective)
+        T = self.seg0.shape[0]
+        for i, h in enumerate(answer.highlights):
+            if h.stop > T:
+                raise ValueError(
+                    f"ComparisonAnswer.highlights[{i}].stop must be <= T={T} (segment length), "
+                    f"got {h.stop}"
+                )
+            if isinstance(h.objective, str):
+                if features is None or h.objective not in features:
+                    raise ValueError(
+                        f"ComparisonAnswer.highlights[{i}].objective {h.objective!r} is not one "
+                        f"of the query's features {features}"
+                    )
+            elif n_obj is not None and h.objective >= n_obj:
+                raise ValueError(
+                    f"ComparisonAnswer.highlights[{i}].objective must be an index in "
+                    f"[0, {n_obj - 1}], got {h.objective}"
+                )
+
     def __repr__(self) -> str:
         return (
             f"Comparison(query_id={self.query_id!r}, segments=2 x {_shape(self.seg0)}, "
@@ -877,6 +948,28 @@ class Ranking(_Query):
             context=p["context"],
         )
 
+    def check(self, answer: Answer) -> None:
+        """Raise ValueError unless ``answer`` is a :class:`RankingAnswer` that fits this query.
+
+        Its indices must be options; a :attr:`complete` ranking must rank every option, and
+        one without :attr:`ties` must put one option in each tier.
+        """
+        self._check_answer_type(answer)
+        k = len(self.options)
+        flat = answer.order
+        if max(flat) >= k:
+            raise ValueError(
+                f"RankingAnswer.tiers index {max(flat)} is out of range for {k} options "
+                f"(0..{k - 1})")
+        if self.complete and len(flat) != k:
+            missing = sorted(set(range(k)) - set(flat))
+            raise ValueError(f"RankingAnswer must rank every option of a complete ranking; "
+                             f"options {missing} are missing")
+        if not self.ties and any(len(t) > 1 for t in answer.tiers):
+            tier = next(t for t in answer.tiers if len(t) > 1)
+            raise ValueError(f"RankingAnswer ties options {list(tier)}, but the query allows "
+                             f"no ties (Ranking.ties=False)")
+
     def __repr__(self) -> str:
         return (
             f"Ranking(query_id={self.query_id!r}, options={len(self.options)} x "
@@ -943,80 +1036,20 @@ def check_answer(query: Query, answer: Answer) -> None:
     """Raise ValueError unless ``answer`` is a valid answer to ``query``.
 
     Checks the answer's type, that a choice index is in range and "back" is allowed, that stars
-    are on the scale, and that per-objective labels and highlights fit the compared segments.
+    are on the scale, that a ranking fits its options, and that per-objective labels and
+    highlights fit the compared segments: each kind's rules are its query's ``check`` method
+    (:meth:`Choice.check`, :meth:`Rating.check`, :meth:`Comparison.check`,
+    :meth:`Ranking.check`).
 
     Args:
-        query: a :class:`Choice`, :class:`Rating` or :class:`Comparison`.
+        query: a :class:`Choice`, :class:`Rating`, :class:`Comparison` or :class:`Ranking`.
         answer: the answer to check.
 
     Raises:
         ValueError: naming what does not fit.
     """
-    expected = getattr(query, "answer_type", None)
-    if expected is None:
+    if not isinstance(query, _Query):
         raise ValueError(
             f"query must be a Choice, Rating, Comparison or Ranking, got {type(query).__name__}"
         )
-    if type(answer) is not expected:
-        raise ValueError(
-            f"an answer to a {query.kind} query must be a {expected.__name__}, "
-            f"got {type(answer).__name__}"
-        )
-    if isinstance(query, Choice):
-        n = len(query.options)
-        if answer.back and not query.allow_back:
-            raise ValueError(
-                f"ChoiceAnswer.back is True but query {query.query_id} does not allow going back"
-            )
-        if answer.index is not None and answer.index >= n:
-            raise ValueError(
-                f"ChoiceAnswer.index must be in [0, {n - 1}] for a choice among {n} options, "
-                f"got {answer.index}"
-            )
-    elif isinstance(query, Ranking):
-        k = len(query.options)
-        flat = answer.order
-        if max(flat) >= k:
-            raise ValueError(
-                f"RankingAnswer.tiers index {max(flat)} is out of range for {k} options "
-                f"(0..{k - 1})")
-        if query.complete and len(flat) != k:
-            missing = sorted(set(range(k)) - set(flat))
-            raise ValueError(f"RankingAnswer must rank every option of a complete ranking; "
-                             f"options {missing} are missing")
-        if not query.ties and any(len(t) > 1 for t in answer.tiers):
-            tier = next(t for t in answer.tiers if len(t) > 1)
-            raise ValueError(f"RankingAnswer ties options {list(tier)}, but the query allows "
-                             f"no ties (Ranking.ties=False)")
-    elif isinstance(query, Rating):
-        lo, hi = query.scale
-        if not lo <= answer.stars <= hi:
-            raise ValueError(f"RatingAnswer.stars must be in [{lo}, {hi}], got {answer.stars}")
-    else:
-        features = query.features
-        n_obj = len(features) if features is not None else None
-        if answer.per_objective is not None:
-            if n_obj is not None and len(answer.per_objective) != n_obj:
-                raise ValueError(
-                    f"ComparisonAnswer.per_objective must have one label per feature "
-                    f"({n_obj}: {list(features)}), got {len(answer.per_objective)}"
-                )
-            n_obj = len(answer.per_objective)
-        T = query.seg0.shape[0]
-        for i, h in enumerate(answer.highlights):
-            if h.stop > T:
-                raise ValueError(
-                    f"ComparisonAnswer.highlights[{i}].stop must be <= T={T} (segment length), "
-                    f"got {h.stop}"
-                )
-            if isinstance(h.objective, str):
-                if features is None or h.objective not in features:
-                    raise ValueError(
-                        f"ComparisonAnswer.highlights[{i}].objective {h.objective!r} is not one "
-                        f"of the query's features {features}"
-                    )
-            elif n_obj is not None and h.objective >= n_obj:
-                raise ValueError(
-                    f"ComparisonAnswer.highlights[{i}].objective must be an index in "
-                    f"[0, {n_obj - 1}], got {h.objective}"
-                )
+    query.check(answer)
