@@ -65,12 +65,6 @@ def _pairs():
     ]
 
 
-@pytest.fixture
-def store(tmp_path):
-    with LabelStore(tmp_path / "labels.sqlite") as s:
-        yield s
-
-
 def test_round_trip_every_type(tmp_path):
     path = tmp_path / "labels.sqlite"
     pairs = _pairs()

@@ -43,12 +43,11 @@ ANSWERS = [
 
 
 @pytest.fixture
-def store(tmp_path):
-    with LabelStore(tmp_path / "src.sqlite") as db:
-        for i, (q, a, who) in enumerate(ANSWERS):
-            db.record_answer(q, a, who, created=1_700_000_000.5 + i)
-        db.add_query(choice("refined", allow_back=True))  # unanswered: not exported
-        yield db
+def store(store):
+    for i, (q, a, who) in enumerate(ANSWERS):
+        store.record_answer(q, a, who, created=1_700_000_000.5 + i)
+    store.add_query(choice("refined", allow_back=True))  # unanswered: not exported
+    return store
 
 
 def _rows(db):

@@ -14,7 +14,6 @@ import time
 import pytest
 from _human_queries import rating
 
-from oracles import LabelStore
 from oracles.human import serve
 from oracles.human.app import TOKEN_HEADER
 
@@ -57,10 +56,9 @@ def _wait(predicate, timeout: float = 10.0) -> bool:
 
 
 @pytest.fixture
-def store(tmp_path):
-    with LabelStore(tmp_path / "labels.sqlite") as db:
-        db.add_query(rating())
-        yield db
+def store(store):
+    store.add_query(rating())
+    return store
 
 
 def test_a_silent_connection_is_closed_after_the_read_timeout(store):
