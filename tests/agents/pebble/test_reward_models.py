@@ -8,7 +8,7 @@ import torch
 from gymnasium import spaces
 from scipy import stats
 
-import agents.common.reward_models as reward_models_module
+import agents.common.reward_models.precision as reward_models_module
 from agents.common.buffers import TrueRewardReplayBuffer
 from agents.common.cpu_kernels import bfloat16_autocast_error
 from agents.common.reward_models import (
