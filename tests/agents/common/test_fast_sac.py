@@ -17,14 +17,6 @@ BFLOAT16_WARNING = "ignore:sac_precision='bfloat16'"
 """Filter for FastSAC's bfloat16 warning (which CPU features it names depends on the machine)."""
 
 
-@pytest.fixture(autouse=True)
-def _one_torch_thread():
-    before = th.get_num_threads()
-    th.set_num_threads(1)
-    yield
-    th.set_num_threads(before)
-
-
 def _kwargs(**policy):
     return dict(learning_starts=60, batch_size=32, seed=0, verbose=0,
                 policy_kwargs={"net_arch": [24, 24], **policy})

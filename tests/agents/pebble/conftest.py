@@ -1,16 +1,10 @@
+"""Fixtures of the PEBBLE tests: an env and PEBBLE arguments small enough for a unit test.
+
+The one-thread fixture they share with tests/agents/common is in tests/agents/conftest.py.
+"""
+
 import gymnasium as gym
 import pytest
-import torch
-
-
-@pytest.fixture(autouse=True)
-def _one_torch_thread():
-    """Small networks on shared CI cores run far faster on one thread."""
-    before = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(before)
-
 
 
 @pytest.fixture

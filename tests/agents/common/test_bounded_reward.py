@@ -4,11 +4,8 @@ import copy
 
 import numpy as np
 import pytest
-import torch
 
-from agents import PEBBLE
 from agents.common.reward_models import RewardEnsemble
-from oracles import ScriptedTeacher
 
 
 def _pairs(rng, n, T=8, D=3):
@@ -57,15 +54,3 @@ def test_cost_is_flat_in_the_labels(rng):
                           max_minibatches=7)
         counts.append(out.minibatches)
     assert counts == [7, 7, 7]
-
-
-def test_pebble_bounded_rounds(env, tiny):
-    torch.manual_seed(0)
-    model = PEBBLE("MlpPolicy", env, ScriptedTeacher("oracle", rng=0), reward_update="bounded",
-                   reward_minibatches=3, reward_target_accuracy=1.0, **tiny)
-    model.learn(500)
-    assert model.rounds >= 2
-    assert model.last_reward_update is not None
-    assert model.last_reward_update.minibatches == 3
-    with pytest.raises(ValueError, match="reward_update must be one of"):
-        PEBBLE("MlpPolicy", env, ScriptedTeacher(), reward_update="some", **tiny)
