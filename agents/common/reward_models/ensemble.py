@@ -1,7 +1,8 @@
 """The reward ensemble: M MLPs over input rows, their predictions, training and persistence.
 
-Training itself (the epochs, early stopping) is in :mod:`agents.common.reward_models.training`;
-the methods here check nothing more than the rows' width and hand over.
+:meth:`RewardEnsemble.train` and :meth:`~RewardEnsemble.train_feedback` hand over to
+:mod:`agents.common.reward_models.training` (their checks, epochs and early stopping); the
+ensemble gives it the members, the optimizer, the rng and one member's per-step rewards.
 """
 
 from __future__ import annotations
