@@ -1,33 +1,76 @@
-"""Checks shared by the envs: continuous actions and ``reset(options=...)``.
+"""Checks shared by the envs: actions and ``reset(options=...)``.
 
-Actions must be real, of the right size, finite and (optionally) in range; reset options a
-mapping of known keys.
+Continuous actions must be real numbers, of the right size, finite and (optionally) in range;
+discrete actions an integer (not a bool) of the space; reset options a mapping of known keys.
+Each check raises ValueError naming the problem (gymnasium's convention), never ``assert``,
+which ``python -O`` removes.
 """
 
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Collection, Mapping
 from typing import Any
 
 import numpy as np
 
-__all__ = ["box_action", "refuse_complex", "reset_options"]
+__all__ = ["box_action", "discrete_action", "refuse_non_real", "reset_options"]
 
 
-def refuse_complex(values: Any, where: str, name: str = "action") -> None:
-    """Raise ValueError if ``values`` holds complex numbers.
+def refuse_non_real(values: Any, where: str, name: str = "action") -> None:
+    """Raise ValueError if ``values`` holds complex numbers, text or other non-numbers.
 
-    ``np.asarray(values, dtype=float)`` would drop their imaginary part with only a
-    ``ComplexWarning``, so an agent's complex action would run as another action.
+    ``np.asarray(values, dtype=float)`` would drop the imaginary part of complex numbers with
+    only a ``ComplexWarning``, parse ``"0.5"`` as 0.5 and turn ``None`` into NaN, so such an
+    action would run as another action (or fail with an unrelated message). Bools are numbers
+    here, as for :class:`gymnasium.spaces.Box`.
+
+    Args:
+        values: what the caller passed (a number, a sequence, an array).
+        where: the env's name, for the message.
+        name: what ``values`` is, for the message (``"action"``, ``"start"``).
+
+    Raises:
+        ValueError: ``values`` is complex, strings or bytes, or holds anything that is not a
+            real number (None, objects).
     """
     try:
-        kind = np.asarray(values).dtype.kind
+        arr = np.asarray(values)
     except (TypeError, ValueError):
-        return  # not an array at all: the float conversion names the problem
+        return  # ragged or otherwise not an array: the float conversion names the problem
+    kind = arr.dtype.kind
     if kind == "c":
         raise ValueError(f"{where}: {name} must be real numbers, got complex values "
                          f"{values!r}; the imaginary part would be dropped")
+    if kind in "USV" or (kind == "O" and not all(
+            isinstance(v, numbers.Real) for v in arr.flat)):
+        what = "text " if kind in "US" else "" if values is None else f"{type(values).__name__} "
+        raise ValueError(f"{where}: {name} must be numbers, got {what}{values!r}")
+
+
+def discrete_action(action: Any, n: int, where: str) -> int:
+    """Return ``action`` as an int in ``[0, n - 1]``, or raise ValueError saying why not.
+
+    Accepts what :meth:`gymnasium.spaces.Discrete.contains` accepts (a Python or NumPy integer,
+    or a 0-d integer array, as SB3 passes) except bools: ``True`` is not action 1.
+
+    Args:
+        action: the action an agent passed to ``step``.
+        n: the number of actions (``Discrete(n)``, starting at 0).
+        where: the env's name, for the message.
+
+    Raises:
+        ValueError: ``action`` is a bool, not an integer (a float, complex, NaN, text, None, an
+            array of shape other than ()) or outside ``[0, n - 1]``.
+    """
+    integral = isinstance(action, numbers.Integral) or (
+        isinstance(action, (np.ndarray, np.generic)) and action.shape == ()
+        and np.issubdtype(action.dtype, np.integer))
+    if (isinstance(action, (bool, np.bool_)) or not integral
+            or not 0 <= int(action) < n):
+        raise ValueError(f"{where}: action must be an integer in [0, {n - 1}], got {action!r}")
+    return int(action)
 
 
 def reset_options(options: Any, allowed: Collection[str], where: str) -> dict[str, Any]:
@@ -71,10 +114,11 @@ def box_action(
             range handling to the env (e.g. clipping).
 
     Raises:
-        ValueError: if ``action`` is not real numbers, has another number of entries, holds
-            NaN or inf, or (with ``bounds``) a value outside them; the message names the index.
+        ValueError: if ``action`` is not real numbers (complex, text, None), has another
+            number of entries, holds NaN or inf, or (with ``bounds``) a value outside them; the
+            message names the index.
     """
-    refuse_complex(action, where)
+    refuse_non_real(action, where)
     try:
         a = np.asarray(action, dtype=np.float64)
     except (TypeError, ValueError) as exc:

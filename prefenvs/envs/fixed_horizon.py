@@ -31,7 +31,13 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.envs.classic_control.cartpole import CartPoleEnv
 
+from prefenvs.envs.actions import discrete_action, reset_options
+
 __all__ = ["FixedHorizonCartPole"]
+
+RESET_OPTIONS = ("low", "high")
+"""The keys ``FixedHorizonCartPole.reset(options=...)`` takes: CartPole-v1's bounds of the
+uniform draw of each state variable (defaults -0.05 and 0.05)."""
 
 
 class FixedHorizonCartPole(gym.Wrapper):
@@ -46,6 +52,11 @@ class FixedHorizonCartPole(gym.Wrapper):
     So fixed-length segments tell a balancing policy from a falling one (on CartPole-v1 every
     segment returns its length). This is
     Christiano et al. (2017)'s and imitation's ``seals`` treatment of variable-length episodes.
+
+    Actions are CartPole-v1's, Discrete(2) (0 push left, 1 push right); anything else (a bool,
+    a float, complex, NaN, 2, text, an array of shape (1,)) raises ValueError, also in the
+    absorbing state and under ``python -O`` (CartPole-v1 checks with ``assert``). ``reset``
+    takes CartPole-v1's options ``low`` and ``high`` (:data:`RESET_OPTIONS`) and refuses others.
 
     Args:
         render_mode: as :class:`gymnasium.envs.classic_control.cartpole.CartPoleEnv`.
@@ -69,14 +80,32 @@ class FixedHorizonCartPole(gym.Wrapper):
         self.base: CartPoleEnv = self.env.unwrapped  # type: ignore[assignment]
         self.absorbing_steps = None if absorbing_steps is None else int(absorbing_steps)
         self._absorbed = 0
+        self._was_inside: bool | None = None  # None until the first reset
 
     def _inside(self, obs: np.ndarray) -> bool:
         x, _, theta, _ = (float(v) for v in obs)
         return abs(x) <= self.base.x_threshold and abs(theta) <= self.base.theta_threshold_radians
 
-    def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict[str, Any]]:
-        """CartPole-v1's reset."""
-        obs, info = self.env.reset(**kwargs)
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
+              ) -> tuple[np.ndarray, dict[str, Any]]:
+        """CartPole-v1's reset.
+
+        Args:
+            seed: as :meth:`gymnasium.Env.reset`.
+            options: None, or a dict with CartPole-v1's ``low`` and ``high`` (finite real
+                numbers, ``low <= high``): the state is drawn uniformly from [low, high].
+
+        Raises:
+            ValueError: ``options`` is not a dict, holds another key, or a bound that is not a
+                finite real number (``low > high``: CartPole-v1's ValueError).
+        """
+        opts = reset_options(options, RESET_OPTIONS, "FixedHorizonCartPole")
+        for key, value in opts.items():
+            if (isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real)
+                    or not np.isfinite(value)):
+                raise ValueError(f"FixedHorizonCartPole: options[{key!r}] must be a finite real "
+                                 f"number, got {value!r}")
+        obs, info = self.env.reset(seed=seed, options=opts or None)
         self._was_inside = self._inside(obs)
         self._frozen = np.array(obs, copy=True)
         self._absorbed = 0
@@ -87,7 +116,14 @@ class FixedHorizonCartPole(gym.Wrapper):
 
         Once outside, the state is absorbing: the observation stays the one that left the
         bounds and every step is rewarded 0.
+
+        Raises:
+            ValueError: ``action`` is not 0 or 1 (an integer, not a bool), in every state.
+            RuntimeError: before the first :meth:`reset`.
         """
+        action = discrete_action(action, 2, "FixedHorizonCartPole")
+        if self._was_inside is None:
+            raise RuntimeError("FixedHorizonCartPole: call reset() before step()")
         if not self._was_inside:
             self._absorbed += 1
             cut = self.absorbing_steps is not None and self._absorbed >= self.absorbing_steps

@@ -63,7 +63,8 @@ class MOMetaWorldEnv(gym.Env):
 
     ## Action Space
     Box(-1, 1, (4,), float32): hand displacement (x, y, z) and gripper effort. An action
-    outside the box, complex, NaN or inf is refused with a ValueError (not clipped).
+    outside the box, of another size, complex, NaN or inf, or anything but real numbers (text,
+    None) is refused with a ValueError (not clipped).
 
     ## Rewards
     Vector of shape (3,), float64: see the module docstring. ``info["vector_reward"]`` holds

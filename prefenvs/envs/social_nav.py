@@ -46,7 +46,8 @@ class SocialNavEnv(gym.Env):
     ## Action Space
     Box(-1, 1, (2,), float32): commanded velocity as a fraction of ``max_speed`` per axis; the
     robot's speed is capped at ``max_speed``. Finite values outside [-1, 1] are clipped; NaN or
-    inf raises ValueError (it would poison the rest of the episode).
+    inf (it would poison the rest of the episode), anything but 2 real numbers (complex, text,
+    None) and ``reset`` options (it takes none) raise ValueError.
 
     ## Rewards
     A vector of shape (5,), float64, one entry per :data:`OBJECTIVES` (higher = more of it); with

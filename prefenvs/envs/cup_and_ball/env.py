@@ -9,7 +9,7 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from prefenvs.envs.actions import refuse_complex, reset_options
+from prefenvs.envs.actions import refuse_non_real, reset_options
 from prefenvs.envs.cup_and_ball.model import CAMERAS, CupGeometry
 from prefenvs.envs.cup_and_ball.scoring import outcome_info
 from prefenvs.envs.cup_and_ball.simulator import CupAndBallSim
@@ -27,9 +27,10 @@ class CupAndBallEnv(gym.Env):
     ## Action Space
     ``Box(-3, 3, (50,), float32)``: the weights W (5 joints x 10 bases, row-major: joint
     :data:`JOINT_NAMES` ``[i]`` owns entries ``10 i .. 10 i + 9``) of x_t = x0 + W h(t) [rad].
-    Float64 input is used as given (not rounded); a wrong size, NaN or inf, or a weight outside
-    [-3, 3] raises ValueError (also in :meth:`rollout_batch`): such an action is refused, never
-    clipped, so the observation is always what was executed.
+    Float64 input is used as given (not rounded); anything but real numbers (complex, text,
+    None), a wrong size, NaN or inf, or a weight outside [-3, 3] raises ValueError (also in
+    :meth:`rollout_batch`): such an action is refused, never clipped, so the observation is
+    always what was executed.
 
     ## Observation Space
     ``Box(-3, 3, (50,), float32)``: the weights of the last roll-out (the start W0 after reset),
@@ -98,8 +99,8 @@ class CupAndBallEnv(gym.Env):
 
     def _check_action(self, action: Any, name: str = "action", *, batch: bool = False
                       ) -> np.ndarray:
-        """``action`` as (B, 5, 10) weights; refuses complex, wrong sizes, NaN/inf, |w| > W_MAX."""
-        refuse_complex(action, "CupAndBall-v0", name)
+        """``action`` as (B, 5, 10) weights; refuses non-real, wrong sizes, NaN/inf, |w| > W_MAX."""
+        refuse_non_real(action, "CupAndBall-v0", name)
         try:
             flat = np.asarray(action, dtype=float)
         except (TypeError, ValueError) as exc:
@@ -125,7 +126,7 @@ class CupAndBallEnv(gym.Env):
         """Roll out the weights ``action`` (50,) and score the roll-out.
 
         Raises:
-            ValueError: if ``action`` is not 50 finite weights in [-3, 3] rad.
+            ValueError: if ``action`` is not 50 real, finite weights in [-3, 3] rad.
         """
         w = self._check_action(action)
         out = self.sim.run(w, keep_states=True)

@@ -37,6 +37,7 @@ from prefenvs.elmap.keypoints import (
 )
 from prefenvs.elmap.separation import DEFAULT_MIN_POINTS, DEFAULT_MIN_SEPARATION, thin_front
 from prefenvs.elmap.synthetic import synthetic_demo
+from prefenvs.envs.actions import discrete_action, reset_options
 from prefenvs.envs.option_selection.presenters import OPTIONS_PER_SCREEN, Presenter, make_presenter
 
 BROAD, REFINED = 0, 1
@@ -221,15 +222,14 @@ class OptionSelectionEnv(gym.Env):
                 defaults to True when ``seed`` is given, so that a seeded reset is fully
                 reproducible, and to False otherwise, so that the estimate carries over to the
                 next task as in the study.
+
+        Raises:
+            ValueError: ``options`` is not None or a dict or holds a key not in
+                :data:`RESET_OPTIONS`; or a demonstration, gripper, start, end or targets
+                option is refused (wrong shape, not finite).
         """
+        options = reset_options(options, RESET_OPTIONS, "OptionSelection-v0")
         super().reset(seed=seed)
-        options = dict(options or {})
-        unknown = set(options) - set(RESET_OPTIONS)
-        if unknown:
-            raise ValueError(
-                f"unknown reset option(s) {sorted(unknown)}; allowed: "
-                + ", ".join(repr(o) for o in RESET_OPTIONS)
-            )
         if options.get("demonstration") is not None:
             self.demo, self.gripper = self._load(options["demonstration"],
                                                  options.get("gripper"))
@@ -248,14 +248,18 @@ class OptionSelectionEnv(gym.Env):
         return self._obs(), self._info()
 
     def step(self, action):
-        """Choose an option (0..2) or go back (3); see the class docstring."""
+        """Choose an option (0..2) or go back (3); see the class docstring.
+
+        Raises:
+            RuntimeError: before :meth:`reset`, or after the session ended.
+            ValueError: ``action`` is not an integer in [0, 3] (a bool, float, complex, NaN,
+                text, an array of shape other than ()).
+        """
         if self.front is None:
             raise RuntimeError("call reset() before step()")
         if self._done:
             raise RuntimeError("the session has ended (terminated); call reset() to start anew")
-        if isinstance(action, (bool, np.bool_)) or not self.action_space.contains(action):
-            raise ValueError(f"action must be an integer in [0, {BACK}], got {action!r}")
-        action = int(action)
+        action = discrete_action(action, BACK + 1, "OptionSelection-v0")
         reward = np.zeros(3, dtype=np.float32)
         extra: dict[str, Any] = {}
         if action == BACK:
