@@ -1,11 +1,14 @@
-"""The reference documentation builds with warnings as errors (as ``make docs`` does)."""
+"""The reference documentation builds with warnings as errors (as ``make docs`` does), and the
+install instructions agree with ``pyproject.toml`` and the ``Makefile``."""
 
 import importlib.util
+import re
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+from packaging.specifiers import SpecifierSet
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS_EXTRA = ("sphinx", "furo", "myst_parser", "sphinx_autodoc_typehints",
@@ -39,3 +42,30 @@ def test_docs_build_without_warnings(tmp_path):
     assert "total_timesteps" in configs and "pebble" in configs  # from the pydantic models
     env = (html / "_generated/envs/prefenvs-SocialNav-v0.html").read_text()
     assert "Observation Space" in env and "Rewards" in env  # from the env docstring
+
+
+INSTALL_DOCS = ("README.md", "docs/installation.md")
+PYTHON_MENTION = re.compile(r"\bPython (3\.\d+)( or newer)?")
+
+
+def test_the_install_docs_state_the_python_of_pyproject():
+    # a regex, not tomllib: this check must run on every Python that requires-python admits
+    (spec,) = re.findall(r'^requires-python\s*=\s*"([^"]+)"',
+                         (ROOT / "pyproject.toml").read_text(), re.M)
+    spec = SpecifierSet(spec)
+    (lowest,) = [s.version for s in spec if s.operator == ">="]
+    assert all(s.operator in (">=", "!=") for s in spec), f"{spec}: say more than 'or newer'"
+    for doc in INSTALL_DOCS:
+        found = PYTHON_MENTION.findall((ROOT / doc).read_text())
+        assert found, f"{doc} does not say which Python it needs"
+        assert set(found) == {(lowest, " or newer")}, (
+            f"{doc} says {['Python ' + v + o for v, o in found]}; pyproject.toml requires {spec}")
+
+
+def test_the_install_docs_give_the_cpu_torch_index_that_make_reads():
+    makefile = (ROOT / "Makefile").read_text()
+    assert re.search(r"^TORCH_INDEX_URL \?=$", makefile, re.M), "empty default: pip's own index"
+    for doc in INSTALL_DOCS:
+        text = (ROOT / doc).read_text()
+        assert "TORCH_INDEX_URL=https://download.pytorch.org/whl/cpu" in text, doc
+        assert "the CPU wheel on Linux" not in text, doc  # PyPI's Linux torch is the CUDA build

@@ -1,4 +1,5 @@
-"""The wheel holds its data files and works installed, away from the source checkout.
+"""The wheel holds its data files and works installed, away from the source checkout; its
+metadata builds without deprecation warnings; ``make`` takes a torch index.
 
 Builds the wheel (``pip wheel --no-build-isolation``, the backend ``python -m build`` runs too),
 installs it with ``--no-deps`` into a fresh venv whose only extra path is this interpreter's
@@ -12,6 +13,7 @@ import os
 import subprocess
 import sys
 import sysconfig
+import warnings
 import zipfile
 from pathlib import Path
 
@@ -38,6 +40,37 @@ def test_wheel_holds_the_data_files(wheel):
             "oracles/human/static/label.js"} <= names
     templates = {p.name for p in (ROOT / "oracles/human/templates").glob("*.html")}
     assert {f"oracles/human/templates/{t}" for t in templates} <= names
+
+
+def test_the_license_is_an_spdx_expression_without_deprecation_warnings(wheel, monkeypatch):
+    from setuptools.config.pyprojecttoml import apply_configuration
+    from setuptools.dist import Distribution
+    from setuptools.warnings import SetuptoolsDeprecationWarning
+
+    monkeypatch.chdir(ROOT)
+    dist = Distribution()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SetuptoolsDeprecationWarning)  # warned on every install
+        apply_configuration(dist, ROOT / "pyproject.toml")
+    assert dist.metadata.license_expression == "MIT"
+    with zipfile.ZipFile(wheel) as whl:
+        (name,) = [n for n in whl.namelist() if n.endswith(".dist-info/METADATA")]
+        headers = whl.read(name).decode().split("\n\n", 1)[0].splitlines()
+    assert "License-Expression: MIT" in headers
+    assert not [h for h in headers if h.startswith("License:")]
+
+
+@pytest.mark.parametrize("index", [None, "https://download.pytorch.org/whl/cpu"])
+def test_make_installs_torch_from_torch_index_url(index):
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("TORCH_INDEX_URL", "MAKEFLAGS", "MAKELEVEL", "MFLAGS")}
+    args = ["make", "-n", "-B", ".venv/.installed"]  # -n: prints, runs nothing
+    if index:
+        args.append(f"TORCH_INDEX_URL={index}")
+    out = subprocess.run(args, cwd=ROOT, env=env, capture_output=True, text=True, check=True)
+    (torch,) = [line for line in out.stdout.splitlines() if "install" in line and "torch" in line]
+    expected = "-m pip install --quiet torch==2.13.0" + (f" --index-url {index}" if index else "")
+    assert torch.endswith(expected), torch  # unset: the configured index, as before
 
 
 def _venv_with_wheel(wheel: Path, where: Path) -> Path:
