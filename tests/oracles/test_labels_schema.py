@@ -10,7 +10,6 @@ from pathlib import Path
 import jsonschema
 import numpy as np
 import pytest
-import tomllib
 
 from oracles import (
     Choice,
@@ -70,6 +69,7 @@ def test_the_schema_is_valid_and_shipped_with_the_package():
     jsonschema.Draft202012Validator.check_schema(labels_schema())
     shipped = resources.files("oracles.labels").joinpath(schema.SCHEMA_FILE)
     assert shipped.is_file()
+    tomllib = pytest.importorskip("tomllib", reason="tomllib is in the standard library from 3.11")
     data = tomllib.loads((REPO / "pyproject.toml").read_text())
     patterns = data["tool"]["setuptools"]["package-data"]["oracles"]
     assert any(fnmatch(f"labels/{schema.SCHEMA_FILE}", p) for p in patterns)
