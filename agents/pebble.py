@@ -36,54 +36,29 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, Literal, TypeVar, get_args
 
-import gymnasium as gym
 import numpy as np
 import torch as th
 from gymnasium import spaces
-from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.preprocessing import is_image_space
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, ReplayBufferSamples
 
-from agents.common.buffers import (
-    PreferenceDataset,
-    SegmentPairs,
-    TrueRewardReplayBuffer,
-    sample_segment_pairs,
-)
-from agents.common.entropy import StateEntropy
+from agents.common.buffers import TrueRewardReplayBuffer
 from agents.common.fast_sac import SAC_CORES, SAC_PRECISIONS, FastSAC, SACCore, SACPrecision
-from agents.common.feedback_kinds import (
-    FeedbackData,
-    answer_probs,
-    ask_segments,
-    labels_from_answered,
-    sample_segment_sets,
-    segments_per_query,
+from agents.common.kinds import FEEDBACK_KINDS
+from agents.common.learner_arguments import (
+    REWARD_INPUTS,
+    REWARD_UPDATES,
+    RewardInputs,
+    RewardUpdate,
+    reward_input_columns,
+    spaces_of,
 )
-from agents.common.query_selection import QUERY_SELECTORS, select_queries
-from agents.common.reward_models import (
-    FEEDBACK_KINDS,
-    PRECISIONS,
-    RATING_SHARPNESS,
-    Precision,
-    RewardEnsemble,
-    SegmentFeedback,
-    TrainResult,
-    relabel_replay_buffer,
-)
-from agents.common.ties import warn_on_ties
-from oracles.context import MARGIN_KEY, TRUE_REWARDS_KEY, uses_true_reward
-from oracles.protocols import METHODS, ComparisonTeacher, ask
-from oracles.queries import Comparison, ComparisonAnswer
+from agents.common.preference_learner import PreferenceLearner
+from agents.common.reward_models import RATING_SHARPNESS, Precision
+from oracles.protocols import ComparisonTeacher
 
 __all__ = ["PEBBLE", "FEEDBACK_KINDS", "INTRINSIC_INPUTS", "IntrinsicInput", "REWARD_UPDATES",
-           "RewardUpdate"]
-
-RewardUpdate = Literal["full", "bounded"]
-"""The type of PEBBLE's ``reward_update`` argument."""
-
-REWARD_UPDATES: tuple[str, ...] = get_args(RewardUpdate)
-"""Accepted ``reward_update`` values."""
+           "RewardUpdate", "REWARD_INPUTS", "RewardInputs", "reward_input_columns"]
 
 IntrinsicInput = Literal["observation", "next_observation"]
 """The type of PEBBLE's ``intrinsic_input`` argument."""
@@ -91,66 +66,10 @@ IntrinsicInput = Literal["observation", "next_observation"]
 INTRINSIC_INPUTS: tuple[str, ...] = get_args(IntrinsicInput)
 """Accepted ``intrinsic_input`` values: B-Pref's (the observation) first."""
 
-RewardInputs = Literal["observation_action", "observation"]
-"""The type of the ``reward_inputs`` argument of PEBBLE and PrefPPO."""
-
-REWARD_INPUTS: tuple[str, ...] = get_args(RewardInputs)
-"""Accepted ``reward_inputs`` values: B-Pref's r(s, a) first."""
-
 SelfPEBBLE = TypeVar("SelfPEBBLE", bound="PEBBLE")
 
 
-def _check_reward_inputs(reward_inputs: str) -> None:
-    if reward_inputs not in REWARD_INPUTS:
-        raise ValueError(f"reward_inputs must be one of {REWARD_INPUTS}, got {reward_inputs!r}")
-
-
-def reward_input_columns(model: Any, obs_dim: int) -> int | None:
-    """The ensemble's ``input_columns`` for ``model.reward_inputs``.
-
-    Models saved before the setting existed read (s, a).
-    """
-    return obs_dim if getattr(model, "reward_inputs", "observation_action") == "observation" \
-        else None
-
-
-def _spaces_of(env: GymEnv | str | None) -> tuple[spaces.Space | None, spaces.Space | None]:
-    if env is None:
-        return None, None
-    if isinstance(env, str):
-        made = gym.make(env)
-        try:
-            return made.observation_space, made.action_space
-        finally:
-            made.close()
-    return getattr(env, "observation_space", None), getattr(env, "action_space", None)
-
-
-def _check_teacher(teacher: object, kinds: Sequence[str] = ("comparison",)) -> None:
-    """Raise TypeError unless ``teacher`` is None or answers every feedback kind in ``kinds``."""
-    if teacher is None:
-        return
-    for kind in dict.fromkeys(kinds):
-        method, protocol = METHODS[kind]  # each kind is asked with its namesake method
-        if not isinstance(teacher, protocol):
-            raise TypeError(
-                f"teacher must implement oracles.{protocol.__name__} (a {method}(query) method) "
-                f"for feedback_kind {kind!r}, got {type(teacher).__name__}"
-            )
-
-
-def _feedback_schedule(feedback_kind: str | Sequence[str]) -> tuple[str, ...]:
-    """The kinds round r asks, cyclically: ``feedback_kind`` as a tuple, checked."""
-    kinds = (feedback_kind,) if isinstance(feedback_kind, str) else tuple(feedback_kind)
-    if not kinds or any(k not in FEEDBACK_KINDS for k in kinds):
-        raise ValueError(
-            f"feedback_kind must be one of {FEEDBACK_KINDS} or a non-empty sequence of them "
-            f"(a schedule, round r asking entry r mod its length), got {feedback_kind!r}"
-        )
-    return kinds
-
-
-class PEBBLE(FastSAC):
+class PEBBLE(PreferenceLearner, FastSAC):
     """Preference-based SAC with unsupervised pre-training and relabelling.
 
     Args:
@@ -271,66 +190,16 @@ class PEBBLE(FastSAC):
         _init_setup_model: bool = True,
         **kwargs: Any,
     ):
-        schedule = _feedback_schedule(feedback_kind)
-        if int(feedback_k) < 2 or int(rating_classes) < 2 or not rating_sharpness > 0:
-            raise ValueError(
-                f"feedback_k and rating_classes must be >= 2 and rating_sharpness > 0, got "
-                f"{feedback_k}, {rating_classes} and {rating_sharpness}"
-            )
-        if _init_setup_model:
-            self._check_spaces(policy, env)
-            if teacher is None:
-                raise TypeError(
-                    "teacher must answer Comparison queries (oracles.ComparisonTeacher), got "
-                    "None; PEBBLE.load(path, env, teacher=...) passes it again when resuming"
-                )
-        _check_teacher(teacher, schedule)
-        for name, value in {
-            "max_feedback": max_feedback,
-            "reward_batch": reward_batch,
-            "num_interact": num_interact,
-            "segment_len": segment_len,
-            "large_batch": large_batch,
-            "knn_k": knn_k,
-            "reward_members": reward_members,
-            "reward_batch_size": reward_batch_size,
-            "reward_max_epochs": reward_max_epochs,
-            "reward_minibatches": reward_minibatches,
-        }.items():
-            if int(value) < 1:
-                raise ValueError(f"{name} must be >= 1, got {value}")
-        if max_feedback < reward_batch:
-            raise ValueError(
-                f"max_feedback must be >= reward_batch (one full round), got max_feedback="
-                f"{max_feedback} < reward_batch={reward_batch}"
-            )
-        if query_selection not in QUERY_SELECTORS:
-            raise ValueError(
-                f"query_selection must be one of {QUERY_SELECTORS}, got {query_selection!r}"
-            )
-        if reward_precision not in PRECISIONS:
-            raise ValueError(
-                f"reward_precision must be one of {PRECISIONS}, got {reward_precision!r}"
-            )
-        if unsup_steps < 0 or reset_update < 0:
-            raise ValueError(f"unsup_steps and reset_update must be >= 0, got {unsup_steps} and "
-                             f"{reset_update}")
+        self._set_feedback_arguments(policy, env, _init_setup_model, locals())
+        if reset_update < 0:
+            raise ValueError(f"reset_update must be >= 0, got {reset_update}")
         if query_episodes is not None and int(query_episodes) < 1:
             raise ValueError(f"query_episodes must be >= 1 or None, got {query_episodes}")
-        if intrinsic_input not in INTRINSIC_INPUTS:
-            raise ValueError(
-                f"intrinsic_input must be one of {INTRINSIC_INPUTS}, got {intrinsic_input!r}")
-        _check_reward_inputs(reward_inputs)
-        if reward_update not in REWARD_UPDATES:
-            raise ValueError(
-                f"reward_update must be one of {REWARD_UPDATES}, got {reward_update!r}"
-            )
-        if sac_core not in SAC_CORES:
-            raise ValueError(f"sac_core must be one of {SAC_CORES}, got {sac_core!r}")
-        if sac_precision not in SAC_PRECISIONS:
-            raise ValueError(
-                f"sac_precision must be one of {SAC_PRECISIONS}, got {sac_precision!r}"
-            )
+        for name, value, allowed in [("intrinsic_input", intrinsic_input, INTRINSIC_INPUTS),
+                                     ("sac_core", sac_core, SAC_CORES),
+                                     ("sac_precision", sac_precision, SAC_PRECISIONS)]:
+            if value not in allowed:
+                raise ValueError(f"{name} must be one of {allowed}, got {value!r}")
         if replay_buffer_class is None:
             replay_buffer_class = TrueRewardReplayBuffer
         if not (isinstance(replay_buffer_class, type)
@@ -339,43 +208,9 @@ class PEBBLE(FastSAC):
                 f"replay_buffer_class must be TrueRewardReplayBuffer or a subclass (it keeps the "
                 f"true rewards apart), got {replay_buffer_class!r}"
             )
-        self.teacher = teacher
-        """The teacher every query goes to (as given; not saved with the model)."""
-        self.max_feedback = int(max_feedback)
-        self.reward_batch = int(reward_batch)
-        self.num_interact = int(num_interact)
-        self.segment_len = int(segment_len)
-        self.query_selection = query_selection
-        self.large_batch = int(large_batch)
         self.query_episodes = None if query_episodes is None else int(query_episodes)
-        self.unsup_steps = int(unsup_steps)
-        self.knn_k = int(knn_k)
         self.intrinsic_input = intrinsic_input
-        self.reward_inputs = reward_inputs
-        self.reward_members = int(reward_members)
-        self.reward_hidden = tuple(int(h) for h in reward_hidden)
-        self.reward_lr = float(reward_lr)
-        self.reward_batch_size = int(reward_batch_size)
-        self.reward_max_epochs = int(reward_max_epochs)
-        self.reward_target_accuracy = float(reward_target_accuracy)
-        self.reward_update = reward_update
-        self.reward_minibatches = int(reward_minibatches)
-        self.reward_precision = reward_precision
-        self.share_true_reward = share_true_reward
-        """The argument: True, False, or None (decide from the teacher)."""
-        self.shares_true_reward = bool(share_true_reward)
-        """Whether queries carry the true rewards, for the current teacher."""
-        self.reset_critic = bool(reset_critic)
         self.reset_update = int(reset_update)
-        self.feedback_kind = feedback_kind if isinstance(feedback_kind, str) else list(
-            feedback_kind)
-        """The argument: one kind or a schedule of kinds."""
-        self.feedback_schedule = schedule
-        """The kinds round r asks, entry r mod its length."""
-        self.feedback_k = int(feedback_k)
-        self.rating_classes = int(rating_classes)
-        self.rating_sharpness = float(rating_sharpness)
-        self._init_progress(schedule)
         super().__init__(
             policy,
             env,  # type: ignore[arg-type]
@@ -394,7 +229,7 @@ class PEBBLE(FastSAC):
     # --------------------------------------------------------------------------- checks / setup
     @staticmethod
     def _check_spaces(policy: str | type, env: GymEnv | str | None) -> None:
-        obs_space, act_space = _spaces_of(env)
+        obs_space, act_space = spaces_of(env)
         if act_space is not None and not isinstance(act_space, spaces.Box):
             raise ValueError(
                 f"env's action space must be a gymnasium.spaces.Box (PEBBLE is built on SAC), "
@@ -413,64 +248,15 @@ class PEBBLE(FastSAC):
                 "vectors"
             )
 
-    def _init_progress(self, schedule: Sequence[str]) -> None:
-        """The feedback progress, saved with the model (PrefPPO shares it)."""
-        self.kind_data = FeedbackData()
-        """Every labelled rating, choice and ranking so far (comparisons: :attr:`dataset`)."""
-        self.kind_feedback: dict[str, int] = dict.fromkeys(schedule, 0)
-        """Queries asked so far per kind."""
-        # progress, saved with the model
-        self.feedback = 0
-        """Queries asked so far (skipped ones included, as B-Pref counts)."""
-        self.labeled_feedback = 0
-        """Answers that were not skipped."""
-        self.rounds = 0
-        """Feedback rounds so far."""
-        self.reward_ready = False
-        """Whether pre-training is over and the buffer holds learned rewards."""
-        self.interact_count = 0
-        """Steps since the last feedback round."""
-        self.last_reward_update: TrainResult | None = None
-        """Outcome of the latest reward update."""
-        self.dataset = PreferenceDataset()
-        """Every labelled pair so far."""
-        self.state_entropy = StateEntropy(k=self.knn_k)
-        """Intrinsic reward of pre-training."""
-        self._last_intrinsic = float("nan")
-        self.reward_model: RewardEnsemble | None = None
-        """The reward ensemble (built in ``_setup_model``)."""
-
-    def _setup_model(self) -> None:
-        super()._setup_model()
-        self.feedback_schedule = tuple(self.feedback_schedule)  # SB3's load gives a list
-        obs_dim = spaces.flatdim(self.observation_space)
-        act_dim = spaces.flatdim(self.action_space)
-        self.reward_model = RewardEnsemble(
-            obs_dim + act_dim,
-            n_members=self.reward_members,
-            hidden_sizes=self.reward_hidden,
-            lr=self.reward_lr,
-            precision=self.reward_precision,
-            device=self.device,
-            seed=self.seed,
-            input_columns=reward_input_columns(self, obs_dim),
-        )
+    def _setup_segment_buffer(self) -> None:
+        """SAC's replay buffer holds the segments: connect its reward hooks."""
         self._attach_hooks()
-        self._decide_true_reward_sharing()
-
-    def _decide_true_reward_sharing(self) -> None:
-        """Decide anew for the current teacher whether its queries carry the true rewards."""
-        if self.share_true_reward is None:
-            self.shares_true_reward = self.teacher is not None and uses_true_reward(self.teacher)
-        else:
-            self.shares_true_reward = bool(self.share_true_reward)
 
     def _attach_hooks(self) -> None:
+        """Stored rewards: learned once the reward is ready, else the intrinsic reward."""
+        super()._attach_hooks()
         buf = self.replay_buffer
-        if not isinstance(buf, TrueRewardReplayBuffer):
-            raise ValueError(
-                f"PEBBLE's replay buffer must be a TrueRewardReplayBuffer, got {type(buf).__name__}"
-            )
+        assert isinstance(buf, TrueRewardReplayBuffer)
         buf.reward_hook = self._transition_reward if self.reward_ready else None
         buf.sample_hook = None if self.reward_ready else self._intrinsic_reward
 
@@ -511,11 +297,7 @@ class PEBBLE(FastSAC):
         Raises:
             TypeError: if the model has no teacher while feedback is still due.
         """
-        if self.teacher is None and self.feedback < self.max_feedback:
-            raise TypeError(
-                "PEBBLE has no teacher; pass one to the constructor or to "
-                "PEBBLE.load(path, env, teacher=...)"
-            )
+        self._require_teacher()
         end = total_timesteps + (0 if reset_num_timesteps else self.num_timesteps)
         first_round = self.learning_starts + self.unsup_steps
         if not self.reward_ready and self.feedback < self.max_feedback and end < first_round:
@@ -538,272 +320,11 @@ class PEBBLE(FastSAC):
         )
 
     def _on_step(self) -> None:
+        """After every env step: SAC's, then a feedback round if one is due."""
         super()._on_step()
-        if not self.reward_ready:
-            if self.num_timesteps >= self.learning_starts + self.unsup_steps:
-                if self._feedback_round(first=True) and self.reset_critic:
-                    self._reset_critic()
-            return
-        self.interact_count += self.n_envs
-        if self.interact_count >= self.num_interact and self.feedback < self.max_feedback:
-            if self._feedback_round(first=False):
-                self.interact_count = 0
-
-    def _margin(self, buf: TrueRewardReplayBuffer) -> float:
-        if not buf.episode_returns:
-            return 0.0
-        return float(
-            np.mean(buf.episode_returns) * self.segment_len / np.mean(buf.episode_lengths)
-        )
-
-    def _feedback_round(self, first: bool) -> bool:
-        """Ask one round of queries, update the reward, relabel; False if no segments yet.
-
-        The steps are methods a subclass (MOSAIC) overrides one by one: draw candidates, choose
-        the queries, build each query, keep the answers, update the reward model.
-        """
-        assert self.teacher is not None
-        n = min(self.reward_batch, self.max_feedback - self.feedback)
-        kind = self.round_kind()
-        if kind != "comparison":
-            if not self._kind_round(kind, n, first):
-                return False
-        else:
-            pairs = self._sample_candidates(self._pool_size(n, first))
-            if pairs is None:
-                return False
-            idx = self._choose_queries(pairs, n, first)
-            if self.shares_true_reward:  # a simulated teacher judges by these returns
-                warn_on_ties(self, np.stack([pairs.true0[idx].sum(axis=1),
-                                             pairs.true1[idx].sum(axis=1)], axis=1), self.rounds)
-            margin = self._margin(self.replay_buffer)  # type: ignore[arg-type]
-            answers = []
-            for i in map(int, idx):
-                answers.append((i, ask(self.teacher, self._make_query(pairs, i, margin))))
-                self.feedback += 1
-            self.kind_feedback["comparison"] = self.kind_feedback.get("comparison", 0) + n
-            self.labeled_feedback += self._keep_answers(pairs, answers)
-        self._finish_round(first)
-        if self.verbose >= 1:
-            print(self._round_summary())
-        return True
-
-    def _finish_round(self, first: bool) -> None:
-        """End a feedback round: count it, retrain the reward, relabel, log."""
-        self.rounds += 1
-        self._update_reward(first)
-        self.reward_ready = True
-        self._attach_hooks()
-        self._record_pebble()
-
-    def round_kind(self, round_index: int | None = None) -> str:
-        """The feedback kind round ``round_index`` asks (default: the next round)."""
-        r = self.rounds if round_index is None else int(round_index)
-        return self.feedback_schedule[r % len(self.feedback_schedule)]
-
-    def _kind_round(self, kind: str, n: int, first: bool) -> bool:
-        """Ask ``n`` rating, choice or ranking queries (:mod:`agents.common.feedback_kinds`)."""
-        model = self.reward_model
-        if not isinstance(model, RewardEnsemble):
-            raise TypeError(f"feedback_kind {kind!r} needs a RewardEnsemble reward model, got "
-                            f"{type(model).__name__}")
-        size = segments_per_query(kind, self.feedback_k)
-        pool = self._pool_size(n, first)
-        cands = sample_segment_sets(self.replay_buffer, pool, size,  # type: ignore[arg-type]
-                                    self.segment_len, self.query_rng, self.query_episodes)
-        if cands is None:
-            return False
-        kind_data = self.kind_data
-        idx = select_queries(
-            "uniform" if first else self.query_selection, n, rng=self.query_rng, n_pool=pool,
-            probs=lambda: answer_probs(model, kind, cands.segments, kind_data,
-                                       self.rating_classes, self.rating_sharpness),
-            features=cands.features,
-            labelled=(lambda: kind_data.segments[kind].reshape(kind_data.count(kind), -1))
-            if kind_data.count(kind) else None)
-        if self.shares_true_reward and size >= 2:  # choices and rankings; a rating ties nothing
-            warn_on_ties(self, cands.true[idx].sum(axis=-1), self.rounds)
-        margin = self._margin(self.replay_buffer)  # type: ignore[arg-type]
-        for i in map(int, idx):
-            context = {"source": type(self).__name__.lower(), "timestep": int(self.num_timesteps),
-                       "round": self.rounds, "index": i, "kind": kind}
-            label, n_ranked = ask_segments(
-                self.teacher, kind, cands.segments[i], context, margin=margin,
-                true=cands.true[i] if self.shares_true_reward else None,
-                n_classes=self.rating_classes)
-            self.feedback += 1
-            self.kind_feedback[kind] = self.kind_feedback.get(kind, 0) + 1
-            kind_data.add(kind, cands.segments[i], label, n_ranked)
-            self.labeled_feedback += 1
-        return True
-
-    def resume_round(self, answered: Sequence[tuple[Any, Any]]) -> int:
-        """Finish a feedback round that a crash cut short, from the answers already given.
-
-        After :meth:`load` from the last checkpoint, the answers a teacher gave to the queries
-        of the interrupted round (read back from the label store by the caller) are kept as if
-        that round had ended: they count as feedback, the reward model is retrained on every
-        label and the buffer is relabelled. Nobody is asked a query twice; the next round asks
-        new ones. The learner itself reads no store.
-
-        Args:
-            answered: (query, answer) pairs of the interrupted round, in the order asked:
-                comparisons, or the ratings, choices and rankings of another
-                ``feedback_kind`` (a partial ranking is kept as a top-m ranking).
-
-        Returns:
-            How many queries were kept as labels (skipped answers count as feedback only).
-
-        Raises:
-            ValueError: if more answers are given than the feedback budget has left, or a
-                query's segments do not match this model's (T, D) segment shape.
-        """
-        if not answered:
-            return 0
-        compared = [(q, a) for q, a in answered if isinstance(q, Comparison)]
-        others = labels_from_answered([(q, a) for q, a in answered
-                                       if not isinstance(q, Comparison)])
-        if self.feedback + len(compared) + len(others) > self.max_feedback:
-            raise ValueError(
-                f"{len(compared) + len(others)} answers exceed the feedback budget left "
-                f"({self.max_feedback - self.feedback} of max_feedback={self.max_feedback})"
-            )
-        if getattr(self, "_logger", None) is None:  # SB3 makes it in learn(); until then, mute
-            self.set_logger(Logger(folder=None, output_formats=[]))
-        first = not self.reward_ready
-        kept = 0
-        for kind, segments, label, n_ranked in others:  # ratings, choices, rankings
-            self.kind_data.add(kind, segments, label, n_ranked)
-            self.kind_feedback[kind] = self.kind_feedback.get(kind, 0) + 1
-            self.feedback += 1
-            kept += 1
-        if compared:
-            pairs = self._pairs_from_queries([q for q, _ in compared])
-            self.feedback += len(compared)
-            self.kind_feedback["comparison"] = self.kind_feedback.get("comparison", 0) + len(
-                compared)
-            kept += self._keep_answers(pairs, [(i, a) for i, (_, a) in enumerate(compared)])
-        self.labeled_feedback += kept
-        self._finish_round(first)
-        self.interact_count = 0
-        if first and self.reset_critic:
-            self._reset_critic()
-        return kept
-
-    def _pairs_from_queries(self, queries: Sequence[Comparison]) -> SegmentPairs:
-        """Segment pairs of stored comparisons (true rewards from their context, else 0)."""
-        seg0 = np.stack([np.asarray(q.seg0, dtype=np.float32) for q in queries])
-        seg1 = np.stack([np.asarray(q.seg1, dtype=np.float32) for q in queries])
-        shape = (self.segment_len,
-                 spaces.flatdim(self.observation_space) + spaces.flatdim(self.action_space))
-        if seg0.shape[1:] != shape or seg1.shape[1:] != shape:
-            raise ValueError(
-                f"stored queries must hold segments of shape (T, D) = {shape}, got "
-                f"{seg0.shape[1:]} and {seg1.shape[1:]}"
-            )
-        true = np.zeros(seg0.shape[:2], dtype=np.float32)
-        rewards = [q.context.get(TRUE_REWARDS_KEY) for q in queries]
-        true0 = np.array([r[0] if r else t for r, t in zip(rewards, true, strict=True)])
-        true1 = np.array([r[1] if r else t for r, t in zip(rewards, true, strict=True)])
-        return SegmentPairs(seg0, seg1, true0, true1)
-
-    def _pool_size(self, n: int, first: bool) -> int:
-        """Candidates drawn for ``n`` queries: n for uniform choice, else n x large_batch."""
-        return n if first or self.query_selection == "uniform" else n * self.large_batch
-
-    def _sample_candidates(self, n: int) -> SegmentPairs | None:
-        """``n`` candidate segment pairs from the buffer (None while it has no segment)."""
-        buf = self.replay_buffer
-        assert isinstance(buf, TrueRewardReplayBuffer)
-        return sample_segment_pairs(buf, n, self.segment_len, self.query_rng, self.query_episodes)
-
-    def _choose_queries(self, pairs: SegmentPairs, n: int, first: bool) -> np.ndarray:
-        """Indices of the ``n`` candidates to ask about (uniform in the first round)."""
-        model = self.reward_model
-        assert model is not None
-        return select_queries(
-            "uniform" if first else self.query_selection,
-            n,
-            rng=self.query_rng,
-            probs=lambda: model.preference_probs(pairs.seg0, pairs.seg1),
-            features=pairs.features,
-            labelled=self.dataset.features() if len(self.dataset) else None,
-            n_pool=len(pairs),
-        )
-
-    def _query_context(self, pairs: SegmentPairs, i: int, margin: float) -> dict[str, Any]:
-        """Context of candidate ``i``'s query: provenance, and true rewards for a simulation."""
-        context: dict[str, Any] = {
-            "source": type(self).__name__.lower(),
-            "timestep": int(self.num_timesteps),
-            "round": self.rounds,
-        }
-        if self.shares_true_reward:
-            context[TRUE_REWARDS_KEY] = [pairs.true0[i].tolist(), pairs.true1[i].tolist()]
-            context[MARGIN_KEY] = margin
-        return context
-
-    def _make_query(self, pairs: SegmentPairs, i: int, margin: float) -> Comparison:
-        """The comparison of candidate ``i``."""
-        context = self._query_context(pairs, i, margin)
-        return Comparison(pairs.seg0[i], pairs.seg1[i], context=context)
-
-    def _keep_answers(
-        self, pairs: SegmentPairs, answers: list[tuple[int, ComparisonAnswer]]
-    ) -> int:
-        """Add the round's answers to the training data; returns how many were not skipped."""
-        keep = [i for i, answer in answers if answer.mu is not None]
-        if keep:
-            labels = np.asarray([answer.mu for _, answer in answers if answer.mu is not None])
-            self.dataset.add(pairs.seg0[keep], pairs.seg1[keep], labels)
-        return len(keep)
-
-    def _update_reward(self, first: bool) -> None:
-        """Retrain the ensemble on every label so far and relabel the buffer."""
-        model = self.reward_model
-        assert model is not None
-        if len(self.kind_data):  # other kinds too: every likelihood together
-            feedback = self.kind_data.feedback(self.rating_classes, self.rating_sharpness)
-            if len(self.dataset):
-                assert self.dataset.seg0 is not None and self.dataset.seg1 is not None
-                feedback.append(SegmentFeedback(
-                    "comparison", np.stack([self.dataset.seg0, self.dataset.seg1], axis=1),
-                    self.dataset.mu))
-            self.last_reward_update = model.train_feedback(
-                feedback, batch_size=self.reward_batch_size, max_epochs=self.reward_max_epochs,
-                target_accuracy=self.reward_target_accuracy,
-                max_minibatches=(
-                    self.reward_minibatches if self.reward_update == "bounded" else None
-                ))
-            relabel_replay_buffer(self.replay_buffer, model.predict)  # type: ignore[arg-type]
-        elif len(self.dataset):
-            assert self.dataset.seg0 is not None and self.dataset.seg1 is not None
-            self.last_reward_update = model.train(
-                self.dataset.seg0,
-                self.dataset.seg1,
-                self.dataset.mu,
-                batch_size=self.reward_batch_size,
-                max_epochs=self.reward_max_epochs,
-                target_accuracy=self.reward_target_accuracy,
-                max_minibatches=(
-                    self.reward_minibatches if self.reward_update == "bounded" else None
-                ),
-            )
-            relabel_replay_buffer(self.replay_buffer, model.predict)  # type: ignore[arg-type]
-        elif first:
-            warnings.warn(
-                "PEBBLE's first feedback round got no labels (every query was skipped); the "
-                "agent goes on with an untrained reward model",
-                stacklevel=3,
-            )
-
-    def _round_summary(self) -> str:
-        acc = self.last_reward_update.accuracy if self.last_reward_update else float("nan")
-        return (
-            f"{type(self).__name__} round {self.rounds} at step {self.num_timesteps}: feedback "
-            f"{self.feedback}/{self.max_feedback}, labelled {self.labeled_feedback}, reward "
-            f"accuracy {acc:.3f}"
-        )
+        if self.reward_ready:
+            self.interact_count += self.n_envs
+        self._round_if_due(self.learning_starts + self.unsup_steps)
 
     def _reset_critic(self) -> None:
         """Re-initialize the critic and its target and restart the critic's optimizer.
@@ -827,91 +348,7 @@ class PEBBLE(FastSAC):
         if self.reset_update and self.replay_buffer is not None and self.replay_buffer.size():
             self.train(gradient_steps=self.reset_update, batch_size=self.batch_size)
 
-    # -------------------------------------------------------------------------------- logging
-    def _record_pebble(self) -> None:
-        log = self.logger
-        log.record("pebble/feedback", self.feedback)
-        log.record("pebble/labeled_feedback", self.labeled_feedback)
-        log.record("pebble/rounds", self.rounds)
-        if self.last_reward_update is not None:
-            log.record("pebble/reward_accuracy", self.last_reward_update.accuracy)
-            log.record("pebble/reward_loss", self.last_reward_update.loss)
-            log.record("pebble/reward_epochs", self.last_reward_update.epochs)
-        if not self.reward_ready and np.isfinite(self._last_intrinsic):
-            log.record("pebble/intrinsic_reward", self._last_intrinsic)
-        buf = self.replay_buffer
-        if isinstance(buf, TrueRewardReplayBuffer) and buf.episode_returns:
-            log.record("pebble/true_return", float(np.mean(buf.episode_returns)))
-
-    def dump_logs(self) -> None:
-        """Record the ``pebble/`` keys, then write the logs as SB3 does."""
-        self._record_pebble()
-        super().dump_logs()
-
     # --------------------------------------------------------------------------- persistence
-    def _reward_generators(self) -> list[np.random.Generator]:
-        """The generators that shuffle reward training.
-
-        The ensemble's, or each of a model's ``ensembles`` (MOSAIC's, one per objective).
-        """
-        model = self.reward_model
-        return [e.rng for e in getattr(model, "ensembles", None) or [model] if e is not None]
-
-    def save(self, path: str | Path, exclude: Any = None, include: Any = None) -> None:
-        """Save as SB3 does, with the state of the reward training's generators.
-
-        A loaded model then shuffles its minibatches as the saved one would have.
-        """
-        self._reward_rng_states = [g.bit_generator.state for g in self._reward_generators()]
-        super().save(path, exclude=exclude, include=include)
-
-    def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "teacher", "reward_model"]
-
-    def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
-        state_dicts, variables = super()._get_torch_save_params()
-        return [*state_dicts, "reward_model.members", "reward_model.optimizer"], variables
-
-    @classmethod
-    def load(  # type: ignore[override]
-        cls: type[SelfPEBBLE],
-        path: str | Path,
-        env: GymEnv | None = None,
-        device: th.device | str = "auto",
-        custom_objects: dict[str, Any] | None = None,
-        print_system_info: bool = False,
-        force_reset: bool = True,
-        *,
-        teacher: ComparisonTeacher | None = None,
-        **kwargs: Any,
-    ) -> SelfPEBBLE:
-        """Load a saved PEBBLE: policy, critic, reward ensemble, counters and labelled pairs.
-
-        The teacher is passed again (behind a :class:`~oracles.RecordingTeacher` on the run's
-        label store, to append to it). The replay buffer is saved and loaded separately
-        (:meth:`save_replay_buffer` / :meth:`load_replay_buffer`), as in SB3. Continue with
-        ``learn(n, reset_num_timesteps=False)``.
-
-        Raises:
-            TypeError: if ``teacher`` cannot answer the kinds of the saved ``feedback_kind``.
-        """
-        _check_teacher(teacher, ())  # the kinds are known once loaded
-        model = super().load(
-            path,
-            env=env,
-            device=device,
-            custom_objects=custom_objects,
-            print_system_info=print_system_info,
-            force_reset=force_reset,
-            teacher=teacher,
-            **kwargs,
-        )
-        _check_teacher(teacher, model.feedback_schedule)
-        saved = getattr(model, "_reward_rng_states", None)  # None: saved before they were
-        for generator, state in zip(model._reward_generators(), saved or [], strict=False):
-            generator.bit_generator.state = state
-        return model
-
     def load_replay_buffer(self, path: str | Path, truncate_last_traj: bool = True) -> None:
         """Load a buffer saved by :meth:`save_replay_buffer` and reattach the reward hooks."""
         super().load_replay_buffer(path, truncate_last_traj=truncate_last_traj)

@@ -1,9 +1,11 @@
 """PrefPPO (B-Pref's on-policy baseline, Lee et al. 2021): SB3's PPO on a learned reward.
 
 The on-policy counterpart of :class:`agents.PEBBLE`, with the same reward ensemble, teacher
-protocol, feedback kinds, query selection, logger keys and resume. It takes discrete
-(``Discrete``, ``MultiDiscrete``, ``MultiBinary``) and continuous (``Box``) action spaces and
-VecEnvs of any number of envs.
+protocol, feedback kinds, query selection, logger keys and resume: both build on
+:class:`~agents.common.preference_learner.PreferenceLearner`, and PrefPPO keeps only what PPO
+needs (the learned-reward VecEnv, rounds at rollout boundaries, the value reset). It takes
+discrete (``Discrete``, ``MultiDiscrete``, ``MultiBinary``) and continuous (``Box``) action
+spaces and VecEnvs of any number of envs.
 
 The agent never sees the environment's reward: its VecEnv is wrapped in a
 :class:`~agents.common.learned_reward_env.LearnedRewardVecEnv`, which files every transition with
@@ -69,24 +71,9 @@ from stable_baselines3.common.vec_env import VecEnv
 
 from agents.common.buffers import TrueRewardReplayBuffer
 from agents.common.learned_reward_env import LearnedRewardVecEnv, flat_actions
-from agents.common.query_selection import QUERY_SELECTORS
-from agents.common.reward_models import (
-    PRECISIONS,
-    RATING_SHARPNESS,
-    Precision,
-    RewardEnsemble,
-)
-from agents.pebble import (
-    PEBBLE,
-    REWARD_UPDATES,
-    RewardInputs,
-    RewardUpdate,
-    _check_reward_inputs,
-    _check_teacher,
-    _feedback_schedule,
-    _spaces_of,
-    reward_input_columns,
-)
+from agents.common.learner_arguments import RewardInputs, RewardUpdate, spaces_of
+from agents.common.preference_learner import PreferenceLearner
+from agents.common.reward_models import RATING_SHARPNESS, Precision
 from oracles.protocols import ComparisonTeacher
 
 __all__ = ["PrefPPO"]
@@ -96,7 +83,7 @@ SelfPrefPPO = TypeVar("SelfPrefPPO", bound="PrefPPO")
 _ACTION_SPACES = (spaces.Box, spaces.Discrete, spaces.MultiDiscrete, spaces.MultiBinary)
 
 
-class PrefPPO(PPO):
+class PrefPPO(PreferenceLearner, PPO):
     """PPO whose rollouts carry a reward learned from a teacher's feedback (see module docs).
 
     Args:
@@ -171,61 +158,16 @@ class PrefPPO(PPO):
         _init_setup_model: bool = True,
         **kwargs: Any,
     ):
-        schedule = _feedback_schedule(feedback_kind)
-        counts = {"max_feedback": max_feedback, "reward_batch": reward_batch,
-                  "num_interact": num_interact, "segment_len": segment_len,
-                  "large_batch": large_batch, "unsup_n_epochs": unsup_n_epochs, "knn_k": knn_k,
-                  "segment_buffer_size": segment_buffer_size, "reward_members": reward_members,
-                  "reward_batch_size": reward_batch_size, "reward_max_epochs": reward_max_epochs,
-                  "reward_minibatches": reward_minibatches}
-        bad = {k: v for k, v in counts.items() if int(v) < 1}
-        if bad:
-            raise ValueError(f"these settings must be >= 1: {bad}")
-        if unsup_steps < 0:
-            raise ValueError(f"unsup_steps must be >= 0, got {unsup_steps}")
-        if max_feedback < reward_batch:
-            raise ValueError(f"max_feedback must be >= reward_batch (one full round), got "
-                             f"max_feedback={max_feedback} < reward_batch={reward_batch}")
-        if int(feedback_k) < 2 or int(rating_classes) < 2 or not rating_sharpness > 0:
-            raise ValueError(f"feedback_k and rating_classes must be >= 2 and rating_sharpness "
-                             f"> 0, got {feedback_k}, {rating_classes} and {rating_sharpness}")
-        _check_reward_inputs(reward_inputs)
-        for name, value, allowed in [("query_selection", query_selection, QUERY_SELECTORS),
-                                     ("reward_precision", reward_precision, PRECISIONS),
-                                     ("reward_update", reward_update, REWARD_UPDATES)]:
-            if value not in allowed:
-                raise ValueError(f"{name} must be one of {allowed}, got {value!r}")
-        if _init_setup_model:
-            self._check_spaces(policy, env)
-            if teacher is None:
-                raise TypeError("teacher must answer the queries of feedback_kind, got None; "
-                                "PrefPPO.load(path, env, teacher=...) passes it when resuming")
-        _check_teacher(teacher, schedule)
-        self.teacher = teacher
-        """The teacher every query goes to (as given; not saved with the model)."""
-        for name, value in counts.items():
-            setattr(self, name, int(value))
-        self.unsup_steps = int(unsup_steps)
-        self.query_selection = query_selection
-        self.reward_inputs = reward_inputs
-        self.reward_hidden = tuple(int(h) for h in reward_hidden)
-        self.reward_lr = float(reward_lr)
-        self.reward_target_accuracy = float(reward_target_accuracy)
-        self.reward_update = reward_update
-        self.reward_precision = reward_precision
-        self.share_true_reward = share_true_reward
-        self.shares_true_reward = bool(share_true_reward)
-        self.reset_critic = bool(reset_critic)
+        self._set_feedback_arguments(policy, env, _init_setup_model, locals())
+        for name, value in [("unsup_n_epochs", unsup_n_epochs),
+                            ("segment_buffer_size", segment_buffer_size)]:
+            if int(value) < 1:
+                raise ValueError(f"{name} must be >= 1, got {value}")
+        self.unsup_n_epochs = int(unsup_n_epochs)
+        self.segment_buffer_size = int(segment_buffer_size)
         # PEBBLE's query pool (B-Pref's last 100 episodes) is not needed: the segment buffer is
         # itself the recent window (segment_buffer_size transitions), so queries use all of it
-        self.query_episodes: int | None = None
-        self.feedback_kind = feedback_kind if isinstance(feedback_kind, str) else list(
-            feedback_kind)
-        self.feedback_schedule = schedule
-        self.feedback_k = int(feedback_k)
-        self.rating_classes = int(rating_classes)
-        self.rating_sharpness = float(rating_sharpness)
-        self._init_progress(schedule)  # PEBBLE's progress attributes, saved with the model
+        self.query_episodes = None
         self.replay_buffer: TrueRewardReplayBuffer | None = None
         """The segment buffer: recent transitions with true rewards apart (not PPO's)."""
         super().__init__(policy, env, _init_setup_model=False, **kwargs)  # type: ignore[arg-type]
@@ -234,33 +176,10 @@ class PrefPPO(PPO):
         if _init_setup_model:
             self._setup_model()
 
-    # ----------------------------------------------------- PEBBLE's feedback rounds, shared
-    # These read segments from ``self.replay_buffer`` (here the segment buffer), ask the
-    # teacher, train the ensemble on every label and keep the counters, exactly as PEBBLE's.
-    _init_progress = PEBBLE._init_progress
-    _feedback_round = PEBBLE._feedback_round
-    _finish_round = PEBBLE._finish_round
-    round_kind = PEBBLE.round_kind
-    _kind_round = PEBBLE._kind_round
-    resume_round = PEBBLE.resume_round
-    _pairs_from_queries = PEBBLE._pairs_from_queries
-    _pool_size = PEBBLE._pool_size
-    _sample_candidates = PEBBLE._sample_candidates
-    _choose_queries = PEBBLE._choose_queries
-    _query_context = PEBBLE._query_context
-    _make_query = PEBBLE._make_query
-    _keep_answers = PEBBLE._keep_answers
-    _update_reward = PEBBLE._update_reward
-    _round_summary = PEBBLE._round_summary
-    _record_pebble = PEBBLE._record_pebble
-    _margin = PEBBLE._margin
-    _decide_true_reward_sharing = PEBBLE._decide_true_reward_sharing
-    _reward_generators = PEBBLE._reward_generators
-
     # ----------------------------------------------------------------------- checks / setup
     @staticmethod
     def _check_spaces(policy: str | type, env: GymEnv | str | None) -> None:
-        obs_space, act_space = _spaces_of(env)
+        obs_space, act_space = spaces_of(env)
         if act_space is not None and not isinstance(act_space, _ACTION_SPACES):
             raise ValueError(f"env's action space must be one of "
                              f"{[s.__name__ for s in _ACTION_SPACES]}, got {act_space}")
@@ -273,22 +192,14 @@ class PrefPPO(PPO):
             raise ValueError(f"env's observation space {obs_space} is an image, which "
                              "policy='MlpPolicy' cannot read well; pass policy='CnnPolicy'")
 
-    def _setup_model(self) -> None:
-        super()._setup_model()
-        self.feedback_schedule = tuple(self.feedback_schedule)  # SB3's load gives a list
+    def _setup_segment_buffer(self) -> None:
+        """A segment buffer of one-hot (flat) actions, filled by the learned-reward VecEnv."""
         act_dim = spaces.flatdim(self.action_space)
-        obs_dim = spaces.flatdim(self.observation_space)
-        self.reward_model = RewardEnsemble(
-            obs_dim + act_dim, n_members=self.reward_members,
-            hidden_sizes=self.reward_hidden, lr=self.reward_lr, precision=self.reward_precision,
-            device=self.device, seed=self.seed,
-            input_columns=reward_input_columns(self, obs_dim))
         self.replay_buffer = TrueRewardReplayBuffer(
             self.segment_buffer_size, self.observation_space,
             spaces.Box(-np.inf, np.inf, (act_dim,), np.float32), device="cpu",
             n_envs=self.n_envs)
         self._wrap_learned_reward()
-        self._decide_true_reward_sharing()
 
     def _wrap_learned_reward(self) -> None:
         if isinstance(self.env, LearnedRewardVecEnv):  # e.g. unpickled from a checkpoint
@@ -302,12 +213,6 @@ class PrefPPO(PPO):
             env = env.venv
         super().set_env(env, force_reset=force_reset)  # type: ignore[arg-type]
         self._wrap_learned_reward()
-
-    def _attach_hooks(self) -> None:
-        """Check the segment buffer (PEBBLE's rounds call this; PPO needs no replay hooks)."""
-        if not isinstance(self.replay_buffer, TrueRewardReplayBuffer):
-            raise ValueError(f"PrefPPO's segment buffer must be a TrueRewardReplayBuffer, got "
-                             f"{type(self.replay_buffer).__name__}")
 
     def _observe(self, obs: np.ndarray, actions: np.ndarray, new_obs: np.ndarray,
                  true_rewards: np.ndarray, dones: np.ndarray, infos: list) -> np.ndarray:
@@ -351,9 +256,7 @@ class PrefPPO(PPO):
         Raises:
             TypeError: if the model has no teacher while feedback is still due.
         """
-        if self.teacher is None and self.feedback < self.max_feedback:
-            raise TypeError("PrefPPO has no teacher; pass one to the constructor or to "
-                            "PrefPPO.load(path, env, teacher=...)")
+        self._require_teacher()
         end = total_timesteps + (0 if reset_num_timesteps else self.num_timesteps)
         first_round = max(self.unsup_steps, self.n_steps * self.n_envs)
         if not self.reward_ready and end <= first_round:
@@ -368,18 +271,8 @@ class PrefPPO(PPO):
     def collect_rollouts(self, env: VecEnv, callback: BaseCallback,
                          rollout_buffer: RolloutBuffer, n_rollout_steps: int) -> bool:
         """Hold a feedback round if one is due, then collect a rollout as SB3's PPO does."""
-        self._round_if_due()
+        self._round_if_due(self.unsup_steps)
         return super().collect_rollouts(env, callback, rollout_buffer, n_rollout_steps)
-
-    def _round_if_due(self) -> None:
-        if self.feedback >= self.max_feedback:
-            return
-        if not self.reward_ready:
-            if self.num_timesteps >= self.unsup_steps and self._feedback_round(first=True):
-                if self.reset_critic:
-                    self._reset_critic()
-        elif self.interact_count >= self.num_interact and self._feedback_round(first=False):
-            self.interact_count = 0
 
     def train(self) -> None:
         """PPO's update: with ``unsup_n_epochs`` epochs in pre-training, none before it ends.
@@ -415,25 +308,7 @@ class PrefPPO(PPO):
             for p in part.parameters():
                 policy.optimizer.state.pop(p, None)
 
-    # ------------------------------------------------------------------------------- logging
-    def dump_logs(self, iteration: int = 0) -> None:
-        """Record the ``pebble/`` keys, then write the logs as SB3 does."""
-        self._record_pebble()
-        super().dump_logs(iteration)
-
     # --------------------------------------------------------------------------- persistence
-    def save(self, path: str | Path, exclude: Any = None, include: Any = None) -> None:
-        """Save as SB3 does, with the state of the reward training's generators (as PEBBLE)."""
-        self._reward_rng_states = [g.bit_generator.state for g in self._reward_generators()]
-        super().save(path, exclude=exclude, include=include)
-
-    def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "teacher", "reward_model"]
-
-    def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
-        state_dicts, variables = super()._get_torch_save_params()
-        return [*state_dicts, "reward_model.members", "reward_model.optimizer"], variables
-
     def save_replay_buffer(self, path: str | Path) -> None:
         """Pickle the segment buffer (true rewards included), as SB3's off-policy learners do."""
         assert self.replay_buffer is not None
@@ -449,31 +324,3 @@ class PrefPPO(PPO):
         if not isinstance(buf, TrueRewardReplayBuffer) or buf.n_envs != self.n_envs:
             raise ValueError(f"{path} holds no TrueRewardReplayBuffer of {self.n_envs} envs")
         self.replay_buffer = buf
-
-    @classmethod
-    def load(  # type: ignore[override]
-        cls: type[SelfPrefPPO],
-        path: str | Path,
-        env: GymEnv | None = None,
-        device: th.device | str = "auto",
-        custom_objects: dict[str, Any] | None = None,
-        print_system_info: bool = False,
-        force_reset: bool = True,
-        *,
-        teacher: ComparisonTeacher | None = None,
-        **kwargs: Any,
-    ) -> SelfPrefPPO:
-        """Load a saved PrefPPO: policy, reward ensemble, counters and labels.
-
-        As :meth:`agents.PEBBLE.load`: pass the teacher again, load the segment buffer with
-        :meth:`load_replay_buffer`, continue with ``learn(n, reset_num_timesteps=False)``.
-        """
-        model = super().load(path, env=env, device=device, custom_objects=custom_objects,
-                             print_system_info=print_system_info, force_reset=force_reset,
-                             teacher=teacher, **kwargs)
-        _check_teacher(teacher, model.feedback_schedule)
-        model._decide_true_reward_sharing()
-        saved = getattr(model, "_reward_rng_states", None)
-        for generator, state in zip(model._reward_generators(), saved or [], strict=False):
-            generator.bit_generator.state = state
-        return model

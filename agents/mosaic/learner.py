@@ -174,11 +174,7 @@ class MOSAIC(PEBBLE):
             len(self.features),
             self.omega or self._fixed_weights,
             seed=self.seed,
-            n_members=self.reward_members,
-            hidden_sizes=self.reward_hidden,
-            lr=self.reward_lr,
-            precision=self.reward_precision,
-            device=self.device,
+            **self._ensemble_settings(),
         )
         self._attach_hooks()
 
@@ -292,10 +288,7 @@ class MOSAIC(PEBBLE):
             if not len(data):
                 continue
             seg0, seg1, mu = data.arrays()
-            settings = {"batch_size": self.reward_batch_size, "max_epochs": self.reward_max_epochs,
-                        "target_accuracy": self.reward_target_accuracy,
-                        "max_minibatches": self.reward_minibatches
-                        if self.reward_update == "bounded" else None}
+            settings = self._reward_fit_settings()
             mask = counts = None
             if self.use_highlights:
                 # g_i searches with the model as it was before this round (None at first)
@@ -348,6 +341,12 @@ class MOSAIC(PEBBLE):
             if u is not None:
                 self.logger.record(f"mosaic/accuracy_{name}", u.accuracy)
         self.logger.record("mosaic/texts", len(self.parsed_texts))
+
+    def _reward_generators(self) -> list[np.random.Generator]:
+        """The generators that shuffle reward training: each objective's ensemble's."""
+        model = self.reward_model
+        assert isinstance(model, MultiObjectiveReward)
+        return [e.rng for e in model.ensembles]
 
     def _excluded_save_params(self) -> list[str]:
         return [*super()._excluded_save_params(), "parser"]  # an LLM parser holds a key

@@ -397,3 +397,28 @@ def test_every_feedback_kind(case, kind, tmp_path):
     assert loaded.kind_feedback == model.kind_feedback
     if kind != "comparison":
         np.testing.assert_array_equal(loaded.kind_data.labels[kind], model.kind_data.labels[kind])
+
+
+@pytest.mark.parametrize("case", LEARNERS, ids=repr)
+def test_every_learner_is_one_preference_learner_and_keeps_its_class_path(case):
+    from agents.common.preference_learner import PreferenceLearner
+
+    assert issubclass(case.cls, PreferenceLearner)
+    module = {"PEBBLE": "agents.pebble", "PrefPPO": "agents.prefppo",
+              "MOSAIC": "agents.mosaic.learner"}[case.name]
+    assert (case.cls.__module__, case.cls.__qualname__) == (module, case.name)  # saved pickles
+
+
+def test_prefppo_borrows_nothing_from_pebble():
+    import ast
+    import inspect
+
+    import agents.prefppo
+
+    assert not issubclass(PrefPPO, PEBBLE)
+    borrowed = [name for name, value in vars(PrefPPO).items()
+                if getattr(value, "__qualname__", "").startswith("PEBBLE.")]
+    assert not borrowed
+    tree = ast.parse(inspect.getsource(agents.prefppo))
+    assert not [node for node in ast.walk(tree)
+                if isinstance(node, ast.ImportFrom) and node.module == "agents.pebble"]
