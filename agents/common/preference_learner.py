@@ -104,8 +104,9 @@ class PreferenceLearner:
     """The feedback rounds, progress, logs and reward saves of a preference learner.
 
     A mixin before an SB3 algorithm in the bases; the module docstring states what a subclass
-    provides. It defines no ``__init__``: a subclass's calls :meth:`_set_feedback_arguments`,
-    then the algorithm's ``__init__``, then sets ``query_rng`` from the seed.
+    provides. It defines no ``__init__``: a subclass's ``__init__`` calls
+    :meth:`_set_feedback_arguments` with its ``locals()``, then the algorithm's ``__init__``,
+    then sets ``query_rng`` (``np.random.default_rng(self.seed)``) and calls ``_setup_model``.
     """
 
     # SB3's attributes and the subclass's, for readers (set by the algorithm and __init__)
@@ -204,7 +205,7 @@ class PreferenceLearner:
         self._decide_true_reward_sharing()
 
     def _ensemble_settings(self) -> dict[str, Any]:
-        """The keywords of every reward ensemble: members, their widths, learning rate, ..."""
+        """Keywords of every reward ensemble: size, hidden widths, Adam rate, arithmetic, device."""
         return {"n_members": self.reward_members, "hidden_sizes": self.reward_hidden,
                 "lr": self.reward_lr, "precision": self.reward_precision, "device": self.device}
 
