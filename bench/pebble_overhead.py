@@ -93,6 +93,7 @@ def run(job: tuple) -> dict:
         return {"kind": kind, "seconds": end - start, "parts": {},
                 "train_sps": (args.steps - args.learning_starts) / (end - marks["train_start"])}
 
+    import agents.common.preference_learner as base
     import agents.pebble as P
     from agents.common.reward_models import RewardEnsemble
     from oracles import RecordingTeacher, ScriptedTeacher
@@ -112,9 +113,9 @@ def run(job: tuple) -> dict:
     P.PEBBLE._intrinsic_reward = timed("k-NN intrinsic reward", P.PEBBLE._intrinsic_reward)
     P.PEBBLE._transition_reward = timed("reward of each new step", P.PEBBLE._transition_reward)
     RewardEnsemble.train = timed("reward training", RewardEnsemble.train)
-    P.relabel_replay_buffer = timed("relabelling", P.relabel_replay_buffer)
-    P.select_queries = timed("query selection", P.select_queries)
-    P.sample_segment_pairs = timed("segment sampling", P.sample_segment_pairs)
+    base.relabel_replay_buffer = timed("relabelling", base.relabel_replay_buffer)
+    base.select_queries = timed("query selection", base.select_queries)
+    base.sample_segment_pairs = timed("segment sampling", base.sample_segment_pairs)
     RecordingTeacher.compare = timed("teacher + label store", RecordingTeacher.compare)
     with tempfile.TemporaryDirectory() as tmp:
         model = P.PEBBLE(

@@ -117,15 +117,6 @@ PEBBLE_KEYS = {"pebble/feedback", "pebble/labeled_feedback", "pebble/rounds",
 """The keys every preference learner logs (agents/pebble.py's module docstring)."""
 
 
-@pytest.fixture(autouse=True)
-def _one_torch_thread():
-    """Small networks on shared CI cores run far faster on one thread."""
-    before = th.get_num_threads()
-    th.set_num_threads(1)
-    yield
-    th.set_num_threads(before)
-
-
 # ------------------------------------------------------------------------------------- helpers
 class Crash(Exception):
     """The process dies (here: an exception out of the teacher)."""
