@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 from prefenvs.experiments.config import load_config
-from prefenvs.experiments.option_study import RecoveryConfig, run_recovery
+from prefenvs.experiments.option_study.recovery import RecoveryConfig, run_recovery
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "preference_recovery.yaml"
 

@@ -43,13 +43,13 @@ from prefenvs.experiments.claims import (  # noqa: E402
     seed_span,
 )
 from prefenvs.experiments.feedback_kinds import FeedbackKindsConfig  # noqa: E402
-from prefenvs.experiments.feedback_kinds_report import (  # noqa: E402
+from prefenvs.experiments.feedback_kinds.report import (  # noqa: E402
     LOOK_FAMILY,
     feedback_table,
     read_feedback_metrics,
     sequential_kind_tests,
 )
-from prefenvs.experiments.feedback_kinds_report import (  # noqa: E402
+from prefenvs.experiments.feedback_kinds.report import (  # noqa: E402
     TEST_FIELDS as KIND_TEST_FIELDS,
 )
 from prefenvs.experiments.reward_learning import (  # noqa: E402
@@ -60,12 +60,12 @@ from prefenvs.experiments.reward_learning import (  # noqa: E402
     RewardLearningConfig,
     run_tests,
 )
-from prefenvs.experiments.reward_learning_replication import (  # noqa: E402
+from prefenvs.experiments.reward_learning.replication import (  # noqa: E402
     REPLICATION_FIELDS,
     replication,
     replication_table,
 )
-from prefenvs.experiments.reward_learning_report import (  # noqa: E402
+from prefenvs.experiments.reward_learning.report import (  # noqa: E402
     METRICS,
     TEST_FIELDS,
     conclusions,

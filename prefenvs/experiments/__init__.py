@@ -6,9 +6,12 @@
 - :mod:`~prefenvs.experiments.runs`: the run-folder scaffolding every runner shares (resolved
   config, process pool with a serial fallback, CSV, ``summary.md``, figure back end).
 - :mod:`~prefenvs.experiments.stats`: the statistics of tables and reports.
-- Runners, one module per kind: :mod:`~prefenvs.experiments.front`,
-  :mod:`~prefenvs.experiments.option_study`, :mod:`~prefenvs.experiments.cup_study`,
-  :mod:`~prefenvs.experiments.pebble`, :mod:`~prefenvs.experiments.mosaic`.
+- One folder per experiment kind, each registering its kinds on import:
+  :mod:`~prefenvs.experiments.front`, :mod:`~prefenvs.experiments.option_study`,
+  :mod:`~prefenvs.experiments.cup_study`, :mod:`~prefenvs.experiments.pebble`,
+  :mod:`~prefenvs.experiments.mosaic`, :mod:`~prefenvs.experiments.feedback_kinds`,
+  :mod:`~prefenvs.experiments.reward_learning`; what they share is in
+  :mod:`~prefenvs.experiments.common` (a kind never imports another kind).
 - :mod:`~prefenvs.experiments.sweep` (conditions x seeds, locally or on Ray) and
   :mod:`~prefenvs.experiments.report` (tables, tests and curves over a sweep).
 - :mod:`~prefenvs.experiments.cli`: the ``prefenvs`` console script.

@@ -16,13 +16,12 @@ from __future__ import annotations
 import copy
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Annotated, Any, Literal, TypeVar
+from typing import Annotated, Any, TypeVar
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from oracles.errors import ConfigError
-from prefenvs.elmap.keypoints import KeyPointSet
 
 ModelT = TypeVar("ModelT", bound=BaseModel)
 
@@ -36,16 +35,12 @@ MAX_INT_DIGITS = 100
 """Longest integer (in digits) a config may hold; every integer setting is far shorter."""
 MAX_OVERRIDE_CHARS = 10_000
 """Longest ``--set`` value [characters]."""
-SYNTHETIC_PREFIX = "synthetic:"
-"""``demo.source`` prefix of a generated demonstration (``synthetic:reach``)."""
 MAX_SEED = 2**32 - 1
 """Largest seed: NumPy's legacy and pymoo's seeding take 32-bit unsigned integers."""
 
 Seed = Annotated[int, Field(ge=0, le=MAX_SEED)]
 """A random seed, 0 <= seed < 2**32."""
-LOG10_WEIGHT_LIMIT = 15.0
-"""Largest |log10| of an elastic-map weight bound: the paper's range is [0, 1e10]; beyond
-1e15 the weight ratios exceed float64's resolution (1e-16) and the solve loses every digit."""
+
 
 
 class StrictModel(BaseModel):
@@ -59,135 +54,13 @@ class StrictModel(BaseModel):
                               allow_inf_nan=False)
 
 
-class DemoConfig(StrictModel):
-    """Where the demonstration comes from."""
+class FileSource(StrictModel):
+    """A section whose ``source`` names a file (or ``NAME:...``), as ``demo`` does.
 
-    source: str = "synthetic:reach"
-    """A file path (.npy, .npz, .csv, .txt, .h5, .hdf5, .mat) or ``synthetic:NAME``.
-
-    A relative path in a YAML file is relative to the folder of that file."""
-    index: int = Field(0, ge=0, le=1_000_000)
-    """Which demonstration of a file holding several."""
-    key: str | None = None
-    """Dataset path in an HDF5/npz file, or the struct field of a .mat file."""
-    n: int | None = Field(200, ge=5)
-    """Resample to this many points by arc length; ``None`` keeps the file's points."""
-    noise: float = Field(0.002, ge=0.0)
-    """Gaussian noise (metres) added to a synthetic demonstration; ignored for files."""
-    seed: Seed = 0
-    """Seed of the synthetic noise."""
-    gripper: int | str | None = None
-    """The file's gripper channel, whose open/close events become key points: a column
-    (index, or header name) of a ``.csv``/``.txt``/``.npy`` file, or the array, dataset or
-    struct field of a ``.npz``/``.h5``/``.mat`` file (``prefenvs.elmap.load_gripper``)."""
-
-    @model_validator(mode="after")
-    def _gripper_needs_a_file(self) -> DemoConfig:
-        if self.gripper is not None and self.source.startswith(SYNTHETIC_PREFIX):
-            raise ValueError(f"gripper names a channel of a file; {self.source} has none")
-        return self
-
-    @field_validator("source")
-    @classmethod
-    def _known_source(cls, source: str) -> str:
-        from prefenvs.elmap.synthetic import SYNTHETIC_DEMOS
-
-        if source.startswith(SYNTHETIC_PREFIX):
-            name = source[len(SYNTHETIC_PREFIX):]
-            if name not in SYNTHETIC_DEMOS:
-                raise ValueError(f"unknown synthetic demonstration {name!r}; choose one of "
-                                 f"{', '.join(SYNTHETIC_PREFIX + n for n in SYNTHETIC_DEMOS)}")
-        elif not source.strip():
-            raise ValueError("source must name a file or synthetic:NAME, got an empty string")
-        return source
-
-
-class OptimizerConfig(StrictModel):
-    """Meta-optimization of the five elastic-map weights."""
-
-    algorithm: Literal["nsga2", "nsga3"] = "nsga2"
-    n_evals: int = Field(1000, ge=4, le=10_000_000)
-    pop_size: int = Field(100, ge=4, le=100_000)
-    seed: Seed = 0
-    log10_low: float = Field(-6.0, ge=-LOG10_WEIGHT_LIMIT, le=LOG10_WEIGHT_LIMIT)
-    log10_high: float = Field(6.0, ge=-LOG10_WEIGHT_LIMIT, le=LOG10_WEIGHT_LIMIT)
-    weight_scale: Literal["log10", "linear"] = "log10"
-    """``log10``: log10 weights in [log10_low, log10_high] (ours); ``linear``: the paper's
-    [0, 1e10] box (see :class:`prefenvs.elmap.front.ElmapProblem`)."""
-
-    @model_validator(mode="after")
-    def _check_budget(self) -> OptimizerConfig:
-        if self.n_evals < self.pop_size:
-            raise ValueError(f"n_evals ({self.n_evals}) must be >= pop_size ({self.pop_size})")
-        if not self.log10_low < self.log10_high:
-            raise ValueError(
-                f"log10_low ({self.log10_low}) must be < log10_high ({self.log10_high})"
-            )
-        from prefenvs.elmap.budget import check_front_memory
-
-        check_front_memory(self.pop_size, 0)  # the demonstration's share is checked on the run
-        return self
-
-
-Point = list[Annotated[float, Field(allow_inf_nan=False)]]
-"""A position with one value per demonstration dimension (metres for the bundled demos)."""
-
-
-class GeneralizeConfig(StrictModel):
-    """A new start and end for the front's weights (``prefenvs.elmap.generalization_targets``).
-
-    Give each end as a position or as a shift of the demonstration's; unset ends stay put.
+    :func:`resolve_relative_paths` makes a relative ``source`` relative to the config file.
     """
 
-    start: Point | None = None
-    end: Point | None = None
-    start_shift: Point | None = None
-    end_shift: Point | None = None
-
-    @model_validator(mode="after")
-    def _one_per_end(self) -> GeneralizeConfig:
-        for end in ("start", "end"):
-            if getattr(self, end) is not None and getattr(self, f"{end}_shift") is not None:
-                raise ValueError(f"give {end} or {end}_shift, not both")
-        if all(v is None for v in (self.start, self.end, self.start_shift, self.end_shift)):
-            raise ValueError("a generalization moves the start or the end: set start, end, "
-                             "start_shift or end_shift")
-        return self
-
-    def endpoints(self, demo: Any) -> tuple[Any, Any]:
-        """(start, end) positions for a demonstration of shape (n, d); None keeps one."""
-        import numpy as np
-
-        x = np.asarray(demo, dtype=np.float64)
-        start = self.start if self.start_shift is None else x[0] + np.asarray(self.start_shift)
-        end = self.end if self.end_shift is None else x[-1] + np.asarray(self.end_shift)
-        return start, end
-
-
-class FrontConfig(StrictModel):
-    """A Pareto-front experiment: ``prefenvs demo`` and ``prefenvs front`` run this."""
-
-    experiment: Literal["front"] = "front"
-    demo: DemoConfig = DemoConfig()
-    key_point_set: KeyPointSet = "paper"
-    """Named key points: ``"paper"`` (start, end, per-axis extrema and gripper events, Sec. 2.1
-    of the paper) or ``"ends"`` (start, end and gripper events; our departure), see
-    :data:`prefenvs.elmap.keypoints.KEY_POINT_SETS`."""
-    key_points: list[int] = []
-    """Indices constrained in addition to the named key points (negative: from the end)."""
-    optimizer: OptimizerConfig = OptimizerConfig()
-    generalize: list[GeneralizeConfig] = []
-    """New starts and ends on which the front's weights are reused; each writes a figure
-    ``generalization-<i>.png``."""
-
-    @model_validator(mode="after")
-    def _key_points_in_range(self) -> FrontConfig:
-        n = self.demo.n
-        bad = [k for k in self.key_points if n is not None and not -n <= k < n]
-        if bad:
-            raise ValueError(f"key_points {bad} are outside the demonstration's {n} points "
-                             f"(demo.n); use indices in [{-n}, {n - 1}]")
-        return self
+    source: str
 
 
 def check_env_id(env_id: str, imports: list[str] | tuple[str, ...] = ()) -> str:
@@ -308,19 +181,22 @@ def _allowed_keys(model: type[BaseModel], loc: tuple) -> list[str]:
     return sorted(current.model_fields) if current is not None else []
 
 
-def load_config(path: str | Path, model: type[ModelT] = FrontConfig,
+def load_config(path: str | Path, model: type[ModelT] | None = None,
                 overrides: Sequence[str] = ()) -> ModelT:
     """Read and validate a YAML config.
 
     Args:
         path: YAML file.
-        model: the pydantic model to validate into (default :class:`FrontConfig`).
+        model: the pydantic model to validate into; None: the front's
+            (:class:`prefenvs.experiments.front.config.FrontConfig`).
         overrides: ``KEY=VALUE`` changes applied before validation (:func:`apply_overrides`).
 
     Raises:
         ConfigError: missing file, YAML syntax error, or invalid content; the message names
             the file and the key.
     """
+    if model is None:
+        model = __getattr__("FrontConfig")
     path = Path(path)
     data = apply_overrides(read_yaml(path), overrides, str(path))
     config = validate_config(data, model, str(path))
@@ -452,7 +328,7 @@ def _expanded_size(root: yaml.Node) -> int:
 def resolve_relative_paths(config: ModelT, base: Path) -> ModelT:
     """Make file paths inside a config relative to the config file's folder."""
     demo = getattr(config, "demo", None)
-    if isinstance(demo, DemoConfig) and ":" not in demo.source.split("/")[0]:
+    if isinstance(demo, FileSource) and ":" not in demo.source.split("/")[0]:
         source = Path(demo.source).expanduser()
         demo.source = str(source if source.is_absolute() else (base / source).resolve())
     return config
@@ -464,3 +340,26 @@ def dump_config(config: BaseModel, path: str | Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(yaml.safe_dump(config.model_dump(mode="json"), sort_keys=False))
     return path
+
+
+_MOVED = {
+    "DemoConfig": "prefenvs.experiments.common.demos",
+    "OptimizerConfig": "prefenvs.experiments.common.demos",
+    "SYNTHETIC_PREFIX": "prefenvs.experiments.common.demos",
+    "LOG10_WEIGHT_LIMIT": "prefenvs.experiments.common.demos",
+    "GeneralizeConfig": "prefenvs.experiments.front.config",
+    "FrontConfig": "prefenvs.experiments.front.config",
+    "Point": "prefenvs.experiments.front.config",
+}
+"""Names this module held before the kinds got their folders, and where they live now: kept
+for old imports (``from prefenvs.experiments.config import FrontConfig``) and removed in the
+release after next. Looked up on first use, so that the generic config imports no kind."""
+
+
+def __getattr__(name: str) -> Any:
+    """The moved names of :data:`_MOVED`, imported from their new modules."""
+    if name in _MOVED:
+        import importlib
+
+        return getattr(importlib.import_module(_MOVED[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

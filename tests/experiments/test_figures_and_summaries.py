@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from prefenvs.experiments import option_figures
+from prefenvs.experiments.option_study import figures as option_figures
 from prefenvs.experiments.plotting import band_note, check_labelled, integer_ticks, mean_band
 from prefenvs.experiments.runs import pyplot
 from prefenvs.experiments.stats import (
@@ -173,7 +173,7 @@ def test_front_and_validation_figures_label_every_panel(monkeypatch, tmp_path, s
                                                        small_front):
     from prefenvs.elmap import figures
     from prefenvs.elmap.front import pareto_front
-    from prefenvs.experiments import validation_study
+    from prefenvs.experiments.option_study import validation as validation_study
 
     figs = []
     real_save = figures._save

@@ -10,9 +10,9 @@ import json
 import numpy as np
 import pytest
 
-from prefenvs.experiments import segment_pools
 from prefenvs.experiments.registry import experiment_kind
 from prefenvs.experiments.reward_learning import RewardLearningConfig, pair_accuracy
+from prefenvs.experiments.reward_learning import pools as segment_pools
 from prefenvs.experiments.reward_learning_report import (
     holm,
     paired_tests,

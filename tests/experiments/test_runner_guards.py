@@ -9,8 +9,8 @@ import warnings
 import pytest
 
 from oracles.errors import FeedbackBudgetWarning
-from prefenvs.experiments import feedback_kinds
 from prefenvs.experiments.feedback_kinds import FeedbackKindsConfig, run_feedback_kinds
+from prefenvs.experiments.feedback_kinds import runner as feedback_kinds
 from prefenvs.experiments.guards import NORMALIZER_MARGIN, Normalizer, RoundSchedule
 from prefenvs.experiments.pebble import PebbleConfig, _write_summary
 

@@ -61,23 +61,22 @@ from pathlib import Path
 from typing import Any
 
 from prefenvs.experiments.claims import CLAIM_FIELDS, check_claims, claim_lines, seed_span
-from prefenvs.experiments.registry import register_experiment
-from prefenvs.experiments.reward_learning_cells import (
+from prefenvs.experiments.reward_learning.cells import (
     fit_cell,
     ladder,
     pair_accuracy,
     watch_seconds,
 )
-from prefenvs.experiments.reward_learning_config import (
+from prefenvs.experiments.reward_learning.config import (
     TEXT_TEACHERS,
     FitCheck,
     RewardLearningConfig,
     RewardSettings,
     RewardTaskConfig,
 )
-from prefenvs.experiments.reward_learning_report import (
+from prefenvs.experiments.reward_learning.pools import load_pool
+from prefenvs.experiments.reward_learning.report import (
     FIELDS,
-    METRICS,
     TEST_FIELDS,
     conclusions,
     paired_tests,
@@ -86,7 +85,6 @@ from prefenvs.experiments.reward_learning_report import (
     reward_learning_table,
 )
 from prefenvs.experiments.runs import map_runs, start_run_folder, write_csv, write_summary
-from prefenvs.experiments.segment_pools import load_pool
 from prefenvs.experiments.sequential import read_looks, record_look, sequential_tests
 
 __all__ = ["LOOK_FAMILY", "TEST_KEYS", "FitCheck", "RewardLearningConfig", "RewardSettings",
@@ -262,10 +260,3 @@ def _write_figures(rows: list[dict[str, Any]], out: Path) -> list[str]:
         names.append(f"reward_quality_{teacher}.png")
         reward_figure(rows, out / names[-1], teachers=[teacher])
     return names
-
-
-register_experiment(
-    "reward_learning", RewardLearningConfig, run_reward_learning,  # type: ignore[arg-type]
-    "reward quality (held-out pair accuracy, Spearman, EPIC) of every feedback kind and teacher",
-    resumable=True, metrics=METRICS,
-)

@@ -31,19 +31,23 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field, model_validator
 
-from agents.common.query_selection import QUERY_SELECTORS
 from oracles.errors import FeedbackBudgetWarning
-from oracles.simulated.scripted import PRESETS
 from prefenvs.experiments.checkpoints import (
     LearningCheckpoint,
     checkpoint_callback,
     start_or_resume,
 )
+from prefenvs.experiments.common.learning import evaluate_with_success, run_logger
+from prefenvs.experiments.common.prefppo_runs import prefppo_builder, train_ppo_baseline
+from prefenvs.experiments.common.settings import (
+    PebbleSettings,
+    PpoSettings,
+    SacSettings,
+    ScriptedTeacherConfig,
+)
 from prefenvs.experiments.config import Seed, StrictModel, check_env_id
 from prefenvs.experiments.guards import RoundSchedule, warn_short_budget
 from prefenvs.experiments.plotting import band_note, integer_ticks, mean_band
-from prefenvs.experiments.prefppo_runs import prefppo_builder, train_ppo_baseline
-from prefenvs.experiments.registry import register_experiment
 from prefenvs.experiments.runs import (
     map_runs,
     pyplot,
@@ -54,131 +58,6 @@ from prefenvs.experiments.runs import (
 )
 
 __all__ = ["PebbleConfig", "ScriptedTeacherConfig", "PebbleSettings", "SacSettings", "run_pebble"]
-
-Selector = Literal[tuple(QUERY_SELECTORS)]  # type: ignore[valid-type]
-"""A query selector of :data:`agents.common.query_selection.QUERY_SELECTORS`."""
-Preset = Literal[tuple(PRESETS)]  # type: ignore[valid-type]
-"""A B-Pref preset of :data:`oracles.simulated.scripted.PRESETS`."""
-Precision = Literal["auto", "float32", "bfloat16"]
-"""Reward-training arithmetic (``agents.common.reward_models.PRECISIONS``, which imports torch;
-``tests/experiments/test_config_defaults.py`` keeps the two equal)."""
-
-
-class ScriptedTeacherConfig(StrictModel):
-    """The scripted teacher (:class:`oracles.ScriptedTeacher`)."""
-
-    preset: Preset = "oracle"
-    beta: float | None = Field(None, gt=0)
-    gamma: float | None = Field(None, gt=0, le=1)
-    eps_mistake: float | None = Field(None, ge=0, le=1)
-    eps_skip: float | None = Field(None, ge=0)
-    eps_equal: float | None = Field(None, ge=0)
-
-
-class PebbleSettings(StrictModel):
-    """PEBBLE's own arguments, with :class:`agents.PEBBLE`'s defaults.
-
-    ``tests/experiments/test_config_defaults.py`` keeps the defaults equal.
-    """
-
-    max_feedback: int = Field(1400, ge=1)
-    reward_batch: int = Field(50, ge=1)
-    num_interact: int = Field(5000, ge=1)
-    segment_len: int = Field(50, ge=1)
-    query_selection: Selector = "disagreement"
-    large_batch: int = Field(10, ge=1)
-    query_episodes: int | None = Field(100, ge=1)
-    """Candidates come from the this many most recent finished episodes (B-Pref's 100); None:
-    the whole replay buffer (a departure)."""
-    unsup_steps: int = Field(9000, ge=0)
-    knn_k: int = Field(5, ge=1)
-    intrinsic_input: Literal["observation", "next_observation"] = "observation"
-    """State entropy on the observation (B-Pref's) or on the next one (a departure)."""
-    reward_inputs: Literal["observation_action", "observation"] = "observation_action"
-    """What the learned reward reads: B-Pref's (s, a), or the observation alone (a departure;
-    ``agents.PEBBLE``'s ``reward_inputs``)."""
-    reward_members: int = Field(3, ge=1)
-    reward_hidden: list[int] = [256, 256, 256]
-    reward_lr: float = Field(3e-4, gt=0)
-    reward_batch_size: int = Field(128, ge=1)
-    reward_max_epochs: int = Field(50, ge=1)
-    reward_target_accuracy: float = Field(0.97, ge=0, le=1)
-    reward_precision: Precision = "auto"
-    reward_update: Literal["full", "bounded"] = "full"
-    """``full``: the paper's retrain on all labels per round; ``bounded``: at most
-    ``reward_minibatches`` minibatches per round (``agents.pebble.REWARD_UPDATES``)."""
-    reward_minibatches: int = Field(100, ge=1)
-    reset_critic: bool = True
-    reset_update: int = Field(100, ge=0)
-    """SAC gradient steps right after the critic reset (B-Pref's ``reset_update``)."""
-
-    @model_validator(mode="after")
-    def _check_budget(self) -> PebbleSettings:
-        if self.max_feedback < self.reward_batch:
-            raise ValueError(
-                f"max_feedback ({self.max_feedback}) must be >= reward_batch ({self.reward_batch})"
-            )
-        return self
-
-
-class SacSettings(StrictModel):
-    """The SAC underneath (stable-baselines3 arguments)."""
-
-    learning_rate: float = Field(3e-4, gt=0)
-    buffer_size: int = Field(1_000_000, ge=1)
-    learning_starts: int = Field(1000, ge=0)
-    batch_size: int = Field(256, ge=1)
-    tau: float = Field(0.005, gt=0, le=1)
-    gamma: float = Field(0.99, gt=0, le=1)
-    train_freq: int = Field(1, ge=1)
-    gradient_steps: int = Field(1, ge=1)
-    net_arch: list[int] = [256, 256]
-    ent_coef: str | float = "auto"
-    """SB3's ``ent_coef``: "auto" (learned from 1.0), "auto_0.1" (learned from 0.1, B-Pref's
-    ``init_temperature``) or a fixed value."""
-    ent_coef_lr: float | None = Field(None, gt=0)
-    """The temperature's Adam learning rate (B-Pref's ``alpha_lr`` 1e-4); None: SB3's rule,
-    ``learning_rate``."""
-    target_update_interval: int = Field(1, ge=1)
-    """Gradient steps between target-critic updates (B-Pref's 2), counted over the run."""
-    log_std_bounds: list[float] | None = Field(None, min_length=2, max_length=2)
-    """The actor's log-std squashed into (low, high) by tanh (B-Pref's (-5, 2),
-    ``agents.common.bpref_sac``); None: SB3's clamp to [-20, 2]."""
-    sac_core: Literal["fast", "sb3"] = "fast"
-    """SAC's gradient step: ``fast`` (``agents.common.fast_sac.FastSAC``, SB3's updates within
-    float rounding) or ``sb3`` (SB3's own ``SAC.train``)."""
-    sac_precision: Literal["float32", "bfloat16"] = "float32"
-    """Arithmetic of the fast core's hidden-layer products."""
-    device: str = Field("auto", pattern=r"^(auto|cpu|mps|cuda(:\d+)?)$")
-    """Torch device of the policy, the critics and the reward models (SB3's ``device``):
-    ``auto`` (CUDA when torch sees a GPU, else the CPU), ``cpu``, ``cuda``, ``cuda:N``."""
-
-
-class PpoSettings(StrictModel):
-    """The PPO underneath PrefPPO (``learner: prefppo``).
-
-    stable-baselines3 arguments with SB3's defaults, plus the envs per rollout and PrefPPO's
-    pre-training epochs and segment buffer.
-    """
-
-    n_envs: int = Field(1, ge=1)
-    """Envs of the VecEnv (``make_vec_env``), stepped together."""
-    n_steps: int = Field(2048, ge=1)
-    batch_size: int = Field(64, ge=2)
-    n_epochs: int = Field(10, ge=1)
-    learning_rate: float = Field(3e-4, gt=0)
-    gamma: float = Field(0.99, gt=0, le=1)
-    gae_lambda: float = Field(0.95, ge=0, le=1)
-    clip_range: float = Field(0.2, gt=0)
-    ent_coef: float = Field(0.0, ge=0)
-    use_sde: bool = False
-    linear_decay: bool = False
-    """Decay ``learning_rate`` and ``clip_range`` linearly to 0 (rl-baselines3-zoo's ``lin_``)."""
-    net_arch: list[int] = [64, 64]
-    unsup_n_epochs: int = Field(50, ge=1)
-    """PPO epochs per update during pre-training (B-Pref's ``--unsuper-n-epochs``)."""
-    segment_buffer_size: int = Field(100_000, ge=1)
-    """Transitions PrefPPO keeps to cut segments from."""
 
 
 class PebbleConfig(StrictModel):
@@ -263,43 +142,6 @@ def check_pebble_env(config: PebbleConfig) -> None:
                 "; for discrete actions use learner: prefppo (PPO underneath)"))
     finally:
         env.close()
-
-
-def run_logger(folder: Path, verbose: int = 0):
-    """SB3 logger of a learning run: ``progress.csv`` and TensorBoard events in ``folder``.
-
-    ``tensorboard --logdir RUN_DIR/logs`` (or a sweep folder) shows every run while it
-    learns; ``verbose >= 2`` also prints SB3's tables.
-    """
-    from stable_baselines3.common.logger import configure
-
-    formats = ["csv", "tensorboard"] + (["stdout"] if verbose >= 2 else [])
-    return configure(str(folder), formats)
-
-
-def evaluate_with_success(model: Any, env: Any, episodes: int) -> tuple[float, float]:
-    """Mean return and success rate of ``episodes`` deterministic episodes.
-
-    An episode succeeds when any step's ``info["success"]`` is true (Meta-world's flag); the
-    rate is NaN for an env that never reports one. SB3's ``evaluate_policy`` runs the episodes.
-    """
-    from stable_baselines3.common.evaluation import evaluate_policy
-
-    flags: list[bool] = []
-    state = {"now": False, "reported": False}
-
-    def track(local: dict[str, Any], _globals: dict[str, Any]) -> None:
-        info = local["info"]
-        if "success" in info:
-            state["reported"] = True
-            state["now"] = state["now"] or bool(info["success"])
-        if local["done"]:
-            flags.append(state["now"])
-            state["now"] = False
-
-    mean, _ = evaluate_policy(model, env, n_eval_episodes=episodes, callback=track)
-    rate = float(np.mean(flags)) if state["reported"] and flags else float("nan")
-    return float(mean), rate
 
 
 def _train_one(config_data: dict[str, Any], seed: int, out_dir: str, verbose: int,
@@ -595,13 +437,3 @@ def _write_summary(config: PebbleConfig, results: list[dict], path: Path) -> Non
     lines += ["", "Files: `config.yaml`, `labels.sqlite`, `metrics.csv`, `learning_curve.png`, "
               "`model_seed<S>.zip` (and `sac_seed<S>.zip`), `summary.md`.", ""]
     write_summary(path, lines)
-
-
-def _run_config(config: PebbleConfig, out_dir: Path, verbose: int) -> Path:
-    return run_pebble(config, out_dir, verbose=verbose)
-
-
-register_experiment(
-    "pebble", PebbleConfig, _run_config, "PEBBLE (SAC + learned reward) with a scripted teacher",
-    resumable=True, metrics=("feedback", "labeled_feedback", "eval_return", "success_rate"),
-)

@@ -40,10 +40,10 @@ from prefenvs.experiments.checkpoints import (
     checkpoint_callback,
     start_or_resume,
 )
+from prefenvs.experiments.common.learning import run_logger
+from prefenvs.experiments.common.settings import PebbleSettings, SacSettings
 from prefenvs.experiments.config import Seed, StrictModel, check_env_id
-from prefenvs.experiments.pebble import PebbleSettings, SacSettings, run_logger
 from prefenvs.experiments.plotting import band_note, mean_band
-from prefenvs.experiments.registry import register_experiment
 from prefenvs.experiments.runs import (
     map_runs,
     pyplot,
@@ -409,14 +409,3 @@ def _write_summary(config: MosaicAblationConfig, results: list[dict], table: str
     lines += ["", "Files: `config.yaml`, `labels.sqlite`, `metrics.csv`, `table.md`, "
               "`learning_curves.png`, `summary.md`.", ""]
     write_summary(path, lines)
-
-
-def _run_config(config: MosaicAblationConfig, out_dir: Path, verbose: int) -> Path:
-    return run_mosaic_ablation(config, out_dir, verbose=verbose)
-
-
-register_experiment(
-    "mosaic_ablation", MosaicAblationConfig, _run_config,
-    "MOSAIC's ablation: preference vs MOSAIC (w/o highlights) vs weighted MOSAIC",
-    resumable=True,
-)

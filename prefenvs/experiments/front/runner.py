@@ -9,42 +9,15 @@ from pathlib import Path
 
 import numpy as np
 
-from prefenvs.elmap.demos import load_demonstration, load_demonstration_and_gripper
 from prefenvs.elmap.figures import plot_generalization, write_front_figures
 from prefenvs.elmap.front import ParetoFront, pareto_front
 from prefenvs.elmap.generalize import generalization_targets
 from prefenvs.elmap.keypoints import gripper_events, key_points
 from prefenvs.elmap.objectives import OBJECTIVE_NAMES
 from prefenvs.elmap.solver import WEIGHT_NAMES
-from prefenvs.elmap.synthetic import synthetic_demo
-from prefenvs.experiments.config import SYNTHETIC_PREFIX, DemoConfig, FrontConfig
-from prefenvs.experiments.registry import register_experiment
+from prefenvs.experiments.common.demos import load_demo_and_gripper
+from prefenvs.experiments.front.config import FrontConfig
 from prefenvs.experiments.runs import start_run_folder, write_csv, write_summary
-
-
-def load_demo_source(cfg: DemoConfig) -> np.ndarray:
-    """The demonstration a config names: a file, or ``synthetic:NAME`` (generated here).
-
-    Returns:
-        Demonstration, shape (n, d).
-    """
-    return load_demo_and_gripper(cfg)[0]
-
-
-def load_demo_and_gripper(cfg: DemoConfig) -> tuple[np.ndarray, np.ndarray | None]:
-    """The demonstration a config names and its gripper channel, resampled alike.
-
-    Returns:
-        Demonstration, shape (n, d), and the gripper signal, shape (n,), or None when the
-        config names no ``gripper`` channel.
-    """
-    if cfg.source.startswith(SYNTHETIC_PREFIX):
-        name = cfg.source[len(SYNTHETIC_PREFIX):]
-        return synthetic_demo(name, n=cfg.n or 200, noise=cfg.noise, seed=cfg.seed), None
-    if cfg.gripper is None:
-        return load_demonstration(cfg.source, n=cfg.n, index=cfg.index, key=cfg.key), None
-    return load_demonstration_and_gripper(cfg.source, cfg.gripper, n=cfg.n, index=cfg.index,
-                                          key=cfg.key)
 
 
 @dataclass
@@ -152,15 +125,3 @@ def _write_summary(
     lines += ["", "## Files", ""]
     lines += [f"- `{f.name}`" for f in files] + ["- `summary.md`", ""]
     return write_summary(path, lines)
-
-
-def _run_front_config(config: FrontConfig, out_dir: Path, verbose: int) -> Path:
-    return run_front_experiment(config, out_dir, verbose=verbose).out_dir
-
-
-register_experiment(
-    "front", FrontConfig, _run_front_config,
-    "elastic-map Pareto front of one demonstration (figures, summary)",
-    metrics=tuple(f"elmap/{k}" for k in ("n_points", "dims", "n_key_points", "n_evals",
-                                         "front_size", "hypervolume", "seconds")),
-)

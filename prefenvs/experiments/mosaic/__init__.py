@@ -1,0 +1,41 @@
+"""The ``mosaic_ablation`` kind: the MOSAIC paper's conditions on several tasks.
+
+:mod:`.runner` holds the config, the runs and the run folder.
+"""
+
+from __future__ import annotations
+
+from prefenvs.experiments.mosaic.runner import (
+    CONDITION_SETTINGS,
+    CONDITIONS,
+    Condition,
+    MosaicAblationConfig,
+    MosaicSettings,
+    MultiObjectiveTeacherConfig,
+    TaskConfig,
+    ablation_table,
+    check_mosaic_tasks,
+    run_mosaic_ablation,
+)
+from prefenvs.experiments.mosaic.runner import _train_one as _train_one
+from prefenvs.experiments.registry import register_experiment
+
+__all__ = [
+    "ablation_table",
+    "check_mosaic_tasks",
+    "Condition",
+    "CONDITION_SETTINGS",
+    "CONDITIONS",
+    "MosaicAblationConfig",
+    "MosaicSettings",
+    "MultiObjectiveTeacherConfig",
+    "run_mosaic_ablation",
+    "TaskConfig",
+]
+
+
+register_experiment(
+    "mosaic_ablation", MosaicAblationConfig, run_mosaic_ablation,
+    "MOSAIC's ablation: preference vs MOSAIC (w/o highlights) vs weighted MOSAIC",
+    resumable=True,
+)
