@@ -5,6 +5,13 @@ Layers, bottom to top: ``oracles`` < ``prefenvs`` (envs, skill model) < ``agents
 (a lazy import that runs back up a layer is still a back-import). Prints each violation and
 each cycle of modules; exits 1 if there is any.
 
+Inside ``prefenvs.experiments`` a *kind* is a folder other than ``common/`` (``pebble/``,
+``reward_learning/``, ``sweep/`` ...). A kind imports its own modules, ``common/`` and the
+framework modules at the top (``registry``, ``runs``, ``stats`` ...), never another kind;
+``common/`` imports no kind. A shim (a top-level module kept for old imports, whose docstring
+starts with "Kept for old imports") is exempt: it re-exports a kind by design, and no kind or
+``common/`` module may import one.
+
 Usage: ``python tools/check_layers.py [ROOT]``.
 """
 
@@ -15,6 +22,11 @@ import sys
 from pathlib import Path
 
 PACKAGES = ("oracles", "prefenvs", "agents")
+EXPERIMENTS = "prefenvs.experiments"
+COMMON = "common"
+"""The folder of ``prefenvs.experiments`` that every kind shares."""
+SHIM_MARK = "Kept for old imports"
+"""How a shim's docstring starts (:func:`shims`)."""
 
 
 def layer(module: str) -> int:
@@ -71,6 +83,55 @@ def back_imports(edges: dict[str, set[str]]) -> list[tuple[str, str]]:
     return sorted((a, b) for a, bs in edges.items() for b in bs if layer(b) > layer(a))
 
 
+def kind_of(module: str, kinds: set[str]) -> str | None:
+    """The folder of ``prefenvs.experiments`` that ``module`` lies in (a kind or ``common``).
+
+    None for a module outside ``prefenvs.experiments`` or at its top (framework, shims).
+    """
+    parts = module.split(".")
+    if parts[:2] != EXPERIMENTS.split(".") or len(parts) < 3 or parts[2] not in kinds:
+        return None
+    return parts[2]
+
+
+def folders(root: Path) -> set[str]:
+    """The folders (packages) directly under ``prefenvs/experiments``: the kinds and common."""
+    top = root / "prefenvs" / "experiments"
+    if not top.is_dir():
+        return set()
+    return {p.name for p in top.iterdir() if (p / "__init__.py").is_file()}
+
+
+def shims(root: Path) -> set[str]:
+    """Top-level ``prefenvs.experiments`` modules kept for old imports (see :data:`SHIM_MARK`)."""
+    top = root / "prefenvs" / "experiments"
+    found = set()
+    for path in top.glob("*.py") if top.is_dir() else ():
+        doc = ast.get_docstring(ast.parse(path.read_text(), str(path))) or ""
+        if doc.startswith(SHIM_MARK):
+            found.add(f"{EXPERIMENTS}.{path.stem}")
+    return found
+
+
+def kind_imports(edges: dict[str, set[str]], kinds: set[str], shim_modules: set[str] = frozenset()
+                 ) -> list[tuple[str, str]]:
+    """Every (importer, imported) pair where a kind imports another kind or a shim.
+
+    ``common`` counts as a kind that no kind's rule forbids: it may import neither a kind nor
+    a shim, and every kind may import it.
+    """
+    bad = []
+    for a, bs in edges.items():
+        mine = kind_of(a, kinds)
+        if mine is None:
+            continue  # the framework and the shims
+        for b in bs:
+            theirs = kind_of(b, kinds)
+            if b in shim_modules or (theirs not in (None, COMMON, mine)):
+                bad.append((a, b))
+    return sorted(bad)
+
+
 def cycles(edges: dict[str, set[str]]) -> list[list[str]]:
     """Strongly connected components of more than one module (Tarjan).
 
@@ -120,13 +181,18 @@ def main(argv: list[str]) -> int:
     edges = graph(root)
     bad = back_imports(edges)
     circles = cycles(edges)
+    kinds = folders(root)
+    across = kind_imports(edges, kinds, shims(root))
     for a, b in bad:
         print(f"back-import: {a} (layer {layer(a)}) imports {b} (layer {layer(b)})")
     for comp in circles:
         print("file circle: " + " <-> ".join(comp))
+    for a, b in across:
+        print(f"kind import: {a} (kind {kind_of(a, kinds)}) imports {b}: a kind imports its own "
+              "modules, common/ and the framework modules only")
     print(f"{len(edges)} modules, {sum(map(len, edges.values()))} imports: "
-          f"{len(bad)} back-imports, {len(circles)} circles")
-    return 1 if bad or circles else 0
+          f"{len(bad)} back-imports, {len(circles)} circles, {len(across)} imports across kinds")
+    return 1 if bad or circles or across else 0
 
 
 if __name__ == "__main__":
