@@ -1,7 +1,8 @@
 """What the experiment kinds share, so that no kind imports another.
 
 - :mod:`.settings`: the learner and teacher settings (``pebble``, ``sac``, ``ppo``, ``teacher``);
-- :mod:`.learning`: the SB3 logger of a learning run and the evaluation of its policy;
+- :mod:`.learning`: one learning run's recipe (:func:`~.learning.run_learner`: resume, logger,
+  learning, checkpoints), its SB3 logger and the evaluation of its policy;
 - :mod:`.prefppo_runs`: PrefPPO and PPO as the learner of a kind;
 - :mod:`.demos`: the demonstration and front-optimizer sections;
 - :mod:`.person_time`: modelled and measured person-seconds per answer;

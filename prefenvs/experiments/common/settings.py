@@ -8,7 +8,7 @@ stable-baselines3's SAC and PPO, and :class:`oracles.ScriptedTeacher`.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Any, Literal
 
 from pydantic import Field, model_validator
 
@@ -37,6 +37,17 @@ class ScriptedTeacherConfig(StrictModel):
     eps_mistake: float | None = Field(None, ge=0, le=1)
     eps_skip: float | None = Field(None, ge=0)
     eps_equal: float | None = Field(None, ge=0)
+
+    def make(self, seed: int, **kwargs: Any) -> Any:
+        """The teacher of these settings, its generator seeded with ``seed``.
+
+        ``kwargs`` go to :class:`oracles.ScriptedTeacher` as well (e.g. ``rating_range``).
+        """
+        from oracles import ScriptedTeacher
+
+        return ScriptedTeacher(self.preset, beta=self.beta, gamma=self.gamma,
+                               eps_mistake=self.eps_mistake, eps_skip=self.eps_skip,
+                               eps_equal=self.eps_equal, rng=seed, **kwargs)
 
 
 class PebbleSettings(StrictModel):

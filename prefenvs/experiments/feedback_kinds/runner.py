@@ -54,10 +54,15 @@ import numpy as np
 from oracles.errors import FeedbackBudgetWarning
 from prefenvs.experiments.checkpoints import (
     LearningCheckpoint,
-    checkpoint_callback,
-    start_or_resume,
 )
-from prefenvs.experiments.common.learning import run_logger
+from prefenvs.experiments.common.learning import (
+    learner_kwargs,
+    make_sac,
+    mean_return,
+    recording_teacher,
+    run_learner,
+    run_logger,
+)
 from prefenvs.experiments.common.person_time import (
     KindTimes,
     answers_for_minutes,
@@ -110,29 +115,16 @@ def _make_env(task: FeedbackTaskConfig, seed: int) -> Any:
     return env
 
 
-def _evaluate(policy: Any, env: Any, episodes: int, seed: int) -> float:
-    """Mean true (scalar) return of ``episodes`` episodes; ``policy(obs) -> action``."""
-    totals = []
-    for e in range(episodes):
-        obs, _ = env.reset(seed=seed + e)
-        total, done = 0.0, False
-        while not done:
-            obs, reward, term, trunc, _ = env.step(policy(obs))
-            total += float(reward)
-            done = term or trunc
-        totals.append(total)
-    return float(np.mean(totals))
-
-
 def _random_return(task: FeedbackTaskConfig, episodes: int, seed: int) -> float:
     """Mean true return of uniform random actions on the seed's evaluation episodes."""
     eval_env = _make_env(task, seed + 10_000)
     rng = np.random.default_rng(seed)
     space = eval_env.action_space
     discrete = hasattr(space, "n")  # uniform random actions, discrete or Box
-    ret = _evaluate((lambda o: int(space.start + rng.integers(space.n))) if discrete else
-                    (lambda o: rng.uniform(space.low, space.high).astype(space.dtype)),
-                    eval_env, episodes, 20_000 + seed)
+    ret = float(mean_return(
+        (lambda o: int(space.start + rng.integers(space.n))) if discrete else
+        (lambda o: rng.uniform(space.low, space.high).astype(space.dtype)),
+        eval_env, episodes, 20_000 + seed))
     eval_env.close()
     return ret
 
@@ -142,8 +134,7 @@ def _train_one(data: dict[str, Any], task_index: int, kind: str, ladder: str, ru
     """One run: ``answers`` queries of ``kind`` (rung ``rung`` of ``ladder``); its result row."""
     import torch as th
 
-    from agents.common.fast_sac import FastSAC
-    from oracles import MultiObjectiveTeacher, RecordingTeacher, ScriptedTeacher
+    from oracles import MultiObjectiveTeacher
 
     with warnings.catch_warnings():  # the budget warnings were given when the config loaded
         warnings.simplefilter("ignore", FeedbackBudgetWarning)
@@ -158,24 +149,24 @@ def _train_one(data: dict[str, Any], task_index: int, kind: str, ladder: str, ru
     th.set_num_threads(config.torch_threads)
     env = _make_env(task, seed)
     eval_env = _make_env(task, seed + 10_000)
-    sac = config.sac.model_dump()
-    net_arch = sac.pop("net_arch")
     base = {"task": task.env_id, "kind": kind, "ladder": ladder, "budget": rung, "seed": seed}
     start = time.perf_counter()
+
+    def final_return(model: Any) -> float:
+        return float(mean_return(lambda o: model.predict(o, deterministic=True)[0], eval_env,
+                                 config.eval_episodes, 20_000 + seed))
+
     if kind == "sac":
-        core, precision = sac.pop("sac_core"), sac.pop("sac_precision")
         logger = run_logger(Path(out_dir) / "logs" / name, verbose)  # as every run's
         if config.learner == "prefppo":
             model: Any = train_ppo_baseline(config.ppo, lambda: _make_env(task, seed),
                                             config.total_timesteps, seed, 0,
                                             config.sac.device, logger=logger)[0]
         else:
-            model = FastSAC("MlpPolicy", env, **sac, policy_kwargs={"net_arch": net_arch},
-                            core=core, precision=precision, seed=seed, verbose=0)
+            model = make_sac(env, config.sac, seed, 0)
             model.set_logger(logger)
             model.learn(config.total_timesteps)
-        ret = _evaluate(lambda o: model.predict(o, deterministic=True)[0], eval_env,
-                        config.eval_episodes, 20_000 + seed)
+        ret = final_return(model)
         rand = _random_return(task, config.eval_episodes, seed)
         result = {**base, "queries": 0, "labels": 0, "eval_return": ret, "random_return": rand,
                   "seconds": time.perf_counter() - start}
@@ -185,26 +176,20 @@ def _train_one(data: dict[str, Any], task_index: int, kind: str, ladder: str, ru
     from agents.mosaic import MOSAIC
     from agents.pebble import PEBBLE
 
-    session = f"{name}"
-    t = config.teacher
     if kind == "text":
         from agents.common.text import features_for_env
 
         features = features_for_env(task.env_id)
-        teacher: Any = MultiObjectiveTeacher(task.weights or [], features, beta=t.beta,
-                                             seed=seed)
+        teacher: Any = MultiObjectiveTeacher(task.weights or [], features,
+                                             beta=config.teacher.beta, seed=seed)
     else:
-        teacher = ScriptedTeacher(
-            t.preset, beta=t.beta, gamma=t.gamma, eps_mistake=t.eps_mistake,
-            eps_skip=t.eps_skip, eps_equal=t.eps_equal, rng=seed,
-            rating_range=None if task.rating_range is None else tuple(task.rating_range))
+        teacher = config.teacher.make(
+            seed, rating_range=None if task.rating_range is None else tuple(task.rating_range))
     store = Path(out_dir) / "labels.sqlite"
-    recorder = _people(config, task, store, session) or RecordingTeacher(
-        teacher, store, session=session, reuse_answers=True)
+    recorder = _people(config, task, store, name) or recording_teacher(teacher, store, name)
     settings = {**config.pebble.model_dump(), "max_feedback": answers,
                 "reward_batch": math.ceil(answers / config.rounds)}
-    common = dict(**settings, **sac, policy_kwargs={"net_arch": net_arch}, seed=seed,
-                  verbose=max(0, verbose - 1))
+    common = learner_kwargs(settings, config.sac, seed, verbose)
     learner: Any = MOSAIC if kind == "text" else PEBBLE
 
     def build() -> Any:
@@ -220,16 +205,11 @@ def _train_one(data: dict[str, Any], task_index: int, kind: str, ladder: str, ru
                          "rating_classes": config.rating_classes},
             lambda: _make_env(task, seed), recorder, seed, verbose, config.sac.device)
 
-    model, _ = start_or_resume(checkpoint, learner, env, recorder, build,
-                               device=config.sac.device)
-    model.set_logger(run_logger(Path(out_dir) / "logs" / name / (
-        f"resumed-at-{model.num_timesteps}" if model.num_timesteps else ""), verbose))
-    remaining = config.total_timesteps - model.num_timesteps
-    if remaining > 0:
-        model.learn(remaining, reset_num_timesteps=model.num_timesteps == 0, callback=[
-            checkpoint_callback(checkpoint, config.checkpoint_rounds, lambda: {}, recorder)])
-    ret = _evaluate(lambda o: model.predict(o, deterministic=True)[0], eval_env,
-                    config.eval_episodes, 20_000 + seed)
+    model = run_learner(checkpoint, learner, env, recorder, build,
+                        total_timesteps=config.total_timesteps,
+                        logs=Path(out_dir) / "logs" / name, verbose=verbose,
+                        every_rounds=config.checkpoint_rounds, device=config.sac.device).model
+    ret = final_return(model)
     if config.answered_by != "web":  # the page stays up for the next run
         recorder.close()
     result = {**base, "queries": int(model.feedback), "labels": int(model.labeled_feedback),

@@ -37,10 +37,13 @@ from pydantic import Field, model_validator
 from oracles.errors import ConfigError
 from prefenvs.experiments.checkpoints import (
     LearningCheckpoint,
-    checkpoint_callback,
-    start_or_resume,
 )
-from prefenvs.experiments.common.learning import run_logger
+from prefenvs.experiments.common.learning import (
+    learner_kwargs,
+    mean_return,
+    recording_teacher,
+    run_learner,
+)
 from prefenvs.experiments.common.settings import PebbleSettings, SacSettings
 from prefenvs.experiments.config import Seed, StrictModel, check_env_id
 from prefenvs.experiments.plotting import band_note, mean_band
@@ -199,21 +202,6 @@ def check_mosaic_tasks(config: MosaicAblationConfig) -> None:
             env.close()
 
 
-def _evaluate(model: Any, env: Any, episodes: int, seed: int) -> np.ndarray:
-    """Mean objective-vector return of ``episodes`` deterministic episodes, shape (k,)."""
-    totals = []
-    for e in range(episodes):
-        obs, _ = env.reset(seed=seed + e)
-        total, done = 0.0, False
-        while not done:
-            action, _ = model.predict(obs, deterministic=True)
-            obs, _, term, trunc, info = env.step(action)
-            total = total + np.asarray(info["vector_reward"], dtype=float)
-            done = term or trunc
-        totals.append(total)
-    return np.mean(totals, axis=0)
-
-
 def _train_one(data: dict[str, Any], task_index: int, condition: str, seed: int,
                out_dir: str, verbose: int) -> dict[str, Any]:
     import torch as th
@@ -222,7 +210,7 @@ def _train_one(data: dict[str, Any], task_index: int, condition: str, seed: int,
     import prefenvs  # noqa: F401  (registers the ids)
     from agents.mosaic import MOSAIC
     from agents.pebble import PEBBLE
-    from oracles import MultiObjectiveTeacher, RecordingTeacher, ScriptedTeacher
+    from oracles import MultiObjectiveTeacher, ScriptedTeacher
     from prefenvs.envs.multi_objective import make_mosaic_env
 
     config = MosaicAblationConfig.model_validate(data)
@@ -248,13 +236,8 @@ def _train_one(data: dict[str, Any], task_index: int, condition: str, seed: int,
             highlight_fraction=t.highlight_fraction, max_reasons=t.max_reasons,
             mention=t.mention, seed=seed,
         )
-    store = Path(out_dir) / "labels.sqlite"
-    recorder = RecordingTeacher(teacher, store, session=session,  # the teacher's own id
-                                reuse_answers=True)
-    sac = config.sac.model_dump()
-    net_arch = sac.pop("net_arch")
-    common = dict(**config.pebble.model_dump(), **sac, policy_kwargs={"net_arch": net_arch},
-                  seed=seed, verbose=max(0, verbose - 1))
+    recorder = recording_teacher(teacher, Path(out_dir) / "labels.sqlite", session)
+    common = learner_kwargs(config.pebble.model_dump(), config.sac, seed, verbose)
     learner: Any = PEBBLE if condition == "preference" else MOSAIC
 
     def build() -> Any:
@@ -264,15 +247,10 @@ def _train_one(data: dict[str, Any], task_index: int, condition: str, seed: int,
                     **CONDITION_SETTINGS[condition]}
         return MOSAIC("MlpPolicy", env, recorder, features=features, **settings, **common)
 
-    model, state = start_or_resume(checkpoint, learner, env, recorder, build)
-    rows: list[dict[str, Any]] = state.get("rows", [])
-    logs = Path(out_dir) / "logs" / run_name
-    if model.num_timesteps:
-        logs = logs / f"resumed-at-{model.num_timesteps}"
-    model.set_logger(run_logger(logs, verbose))
-
-    def evaluate(step: int) -> None:
-        R = _evaluate(model, eval_env, config.eval_episodes, 10_000 + seed)
+    def evaluate(model: Any, rows: list[dict[str, Any]], step: int) -> None:
+        R = mean_return(lambda o: model.predict(o, deterministic=True)[0], eval_env,
+                        config.eval_episodes, 10_000 + seed,
+                        lambda _, info: np.asarray(info["vector_reward"], dtype=float))
         base = {"task": task.env_id, "condition": condition, "seed": seed, "timestep": step,
                 "labels": model.labeled_feedback}
         rows.append({**base, "objective": "total", "value": float(R.sum())})
@@ -280,26 +258,27 @@ def _train_one(data: dict[str, Any], task_index: int, condition: str, seed: int,
         rows.extend({**base, "objective": f, "value": float(v)} for f, v in zip(features, R,
                                                                                   strict=True))
 
-    class Evaluate(BaseCallback):
-        def _on_step(self) -> bool:
-            if self.num_timesteps % config.eval_freq == 0:
-                evaluate(self.num_timesteps)
-            return True
+    def evaluations(rows: list[dict[str, Any]]) -> list[Any]:
+        class Evaluate(BaseCallback):
+            def _on_step(self) -> bool:
+                if self.num_timesteps % config.eval_freq == 0:
+                    evaluate(self.model, rows, self.num_timesteps)
+                return True
 
-    start = time.perf_counter()
-    remaining = config.total_timesteps - model.num_timesteps
-    if remaining > 0:
-        model.learn(remaining, reset_num_timesteps=model.num_timesteps == 0, callback=[
-            Evaluate(), checkpoint_callback(checkpoint, config.checkpoint_rounds,
-                                            lambda: {"rows": rows}, recorder)])
-    seconds = time.perf_counter() - start
+        return [Evaluate()]
+
+    run = run_learner(checkpoint, learner, env, recorder, build,
+                      total_timesteps=config.total_timesteps,
+                      logs=Path(out_dir) / "logs" / run_name, verbose=verbose,
+                      every_rounds=config.checkpoint_rounds, evaluations=evaluations)
+    model, rows = run.model, run.rows
     if not rows or rows[-1]["timestep"] != config.total_timesteps:
-        evaluate(config.total_timesteps)
+        evaluate(model, rows, config.total_timesteps)
     weights = list(getattr(model, "omega", None) or [])
     explanation = model.explain() if isinstance(model, MOSAIC) else ""
     recorder.close()
     result = {"task": task.env_id, "condition": condition, "seed": seed, "rows": rows,
-              "seconds": seconds, "labels": model.labeled_feedback, "omega": weights,
+              "seconds": run.seconds, "labels": model.labeled_feedback, "omega": weights,
               "explanation": explanation}
     checkpoint.finish(result)
     return result

@@ -23,7 +23,6 @@ never asked a query twice and the run ends as an uninterrupted one ends
 from __future__ import annotations
 
 import math
-import time
 import warnings
 from pathlib import Path
 from typing import Any, Literal
@@ -34,10 +33,15 @@ from pydantic import Field, model_validator
 from oracles.errors import FeedbackBudgetWarning
 from prefenvs.experiments.checkpoints import (
     LearningCheckpoint,
-    checkpoint_callback,
-    start_or_resume,
 )
-from prefenvs.experiments.common.learning import evaluate_with_success, run_logger
+from prefenvs.experiments.common.learning import (
+    evaluate_with_success,
+    learner_kwargs,
+    make_sac,
+    recording_teacher,
+    run_learner,
+    run_logger,
+)
 from prefenvs.experiments.common.prefppo_runs import prefppo_builder, train_ppo_baseline
 from prefenvs.experiments.common.settings import (
     PebbleSettings,
@@ -157,8 +161,8 @@ def _train_one(config_data: dict[str, Any], seed: int, out_dir: str, verbose: in
         warnings.simplefilter("ignore", FeedbackBudgetWarning)
         config = PebbleConfig.model_validate(config_data)
     out = Path(out_dir)
-    checkpoint = LearningCheckpoint(
-        out / "checkpoints" / (f"seed{seed}" if learner == "pebble" else f"sac-seed{seed}"))
+    name = f"seed{seed}" if learner == "pebble" else f"sac-seed{seed}"
+    checkpoint = LearningCheckpoint(out / "checkpoints" / name)
     finished = checkpoint.result()
     if finished is not None:
         return finished
@@ -168,52 +172,45 @@ def _train_one(config_data: dict[str, Any], seed: int, out_dir: str, verbose: in
     if learner == "sac" and config.learner == "prefppo":
         return _train_ppo(config, seed, out, verbose, checkpoint, eval_env)
     if learner == "sac":
-        return _train_sac(config, seed, out, verbose, checkpoint, env, eval_env)
+        from agents.common.fast_sac import FastSAC
 
-    from agents.pebble import PEBBLE
-    from oracles import RecordingTeacher, ScriptedTeacher
-    t = config.teacher
-    teacher = ScriptedTeacher(
-        t.preset, beta=t.beta, gamma=t.gamma, eps_mistake=t.eps_mistake, eps_skip=t.eps_skip,
-        eps_equal=t.eps_equal, rng=seed,
-    )
-    session = f"seed-{seed}"
-    recorder = RecordingTeacher(teacher, out / "labels.sqlite", teacher_id=teacher.teacher_id,
-                                session=session, reuse_answers=True)
-    sac = config.sac.model_dump()
-    net_arch = sac.pop("net_arch")
-    cls: Any = PEBBLE
-    build = lambda: PEBBLE("MlpPolicy", env, recorder, **config.pebble.model_dump(),  # noqa: E731
-                           **sac, policy_kwargs={"net_arch": net_arch}, seed=seed,
-                           verbose=max(0, verbose - 1))
-    if config.learner == "prefppo":
-        cls, env, build = prefppo_builder(config.ppo, config.pebble.model_dump(),
-                                          lambda: _make_env(config, seed), recorder, seed,
-                                          verbose, config.sac.device)
-    model, state = start_or_resume(checkpoint, cls, env, recorder, build, envs=[eval_env],
-                                   device=config.sac.device)
-    rows: list[dict[str, Any]] = state.get("rows", [])
-    logs = out / "logs" / f"seed{seed}"
-    if model.num_timesteps:
-        logs = logs / f"resumed-at-{model.num_timesteps}"
-    model.set_logger(run_logger(logs, verbose))
+        cls: Any = FastSAC
+        recorder = None
+        build = lambda: make_sac(env, config.sac, seed, max(0, verbose - 1))  # noqa: E731
+        every = {"every_steps": config.pebble.num_interact}
+    else:
+        from agents.pebble import PEBBLE
 
-    start = time.perf_counter()
-    remaining = config.total_timesteps - model.num_timesteps
-    if remaining > 0:
-        model.learn(remaining, callback=[
-            _evaluation_callback(config, seed, config.learner, eval_env, rows),
-            checkpoint_callback(checkpoint, config.checkpoint_rounds,
-                                lambda: {"rows": rows}, recorder, [eval_env])],
-                    reset_num_timesteps=model.num_timesteps == 0)
-    seconds = time.perf_counter() - start
+        recorder = recording_teacher(config.teacher.make(seed), out / "labels.sqlite",
+                                     f"seed-{seed}")
+        cls = PEBBLE
+        kwargs = learner_kwargs(config.pebble.model_dump(), config.sac, seed, verbose)
+        build = lambda: PEBBLE("MlpPolicy", env, recorder, **kwargs)  # noqa: E731
+        if config.learner == "prefppo":
+            cls, env, build = prefppo_builder(config.ppo, config.pebble.model_dump(),
+                                              lambda: _make_env(config, seed), recorder, seed,
+                                              verbose, config.sac.device)
+        every = {"every_rounds": config.checkpoint_rounds}
+    which = "sac" if learner == "sac" else config.learner
+    run = run_learner(
+        checkpoint, cls, env, recorder, build, total_timesteps=config.total_timesteps,
+        logs=out / "logs" / name, verbose=verbose, envs=[eval_env], device=config.sac.device,
+        evaluations=lambda rows: [_evaluation_callback(config, seed, which, eval_env, rows)],
+        **every)
+    model = run.model
     model.logger.dump(model.num_timesteps)  # last values, even when shorter than log_interval
-    model.save(out / f"model_seed{seed}.zip")
-    recorder.close()
-    assert model.reward_model is not None
-    result = {"seed": seed, "learner": config.learner, "rows": rows, "seconds": seconds,
-              "feedback": model.feedback, "labeled_feedback": model.labeled_feedback,
-              "reward_dtype": str(model.reward_model.train_dtype)}
+    if recorder is None:
+        model.save(out / f"sac_seed{seed}.zip")
+        result = {"seed": seed, "learner": "sac", "rows": run.rows, "seconds": run.seconds,
+                  "feedback": 0, "labeled_feedback": 0, "reward_dtype": "true reward"}
+    else:
+        model.save(out / f"model_seed{seed}.zip")
+        recorder.close()
+        assert model.reward_model is not None
+        result = {"seed": seed, "learner": config.learner, "rows": run.rows,
+                  "seconds": run.seconds, "feedback": model.feedback,
+                  "labeled_feedback": model.labeled_feedback,
+                  "reward_dtype": str(model.reward_model.train_dtype)}
     checkpoint.finish(result)
     return result
 
@@ -243,44 +240,6 @@ def _evaluation_callback(config: PebbleConfig, seed: int, learner: str, eval_env
             return True
 
     return Evaluate()
-
-
-def _train_sac(config: PebbleConfig, seed: int, out: Path, verbose: int,
-               checkpoint: LearningCheckpoint, env: Any, eval_env: Any) -> dict:
-    """SAC on the true reward with PEBBLE's SAC settings (the baseline of ``sac_baseline``)."""
-    from agents.common.fast_sac import FastSAC
-    from prefenvs.experiments.checkpoints import step_checkpoint_callback
-
-    sac = config.sac.model_dump()
-    net_arch = sac.pop("net_arch")
-    core, precision = sac.pop("sac_core"), sac.pop("sac_precision")
-    if checkpoint.latest() is not None:
-        model, state = checkpoint.load(FastSAC, env, envs=[eval_env], device=config.sac.device)
-    else:
-        model = FastSAC("MlpPolicy", env, core=core, precision=precision, **sac,
-                        policy_kwargs={"net_arch": net_arch}, seed=seed,
-                        verbose=max(0, verbose - 1))
-        state = {}
-    rows: list[dict[str, Any]] = state.get("rows", [])
-    logs = out / "logs" / f"sac-seed{seed}"
-    if model.num_timesteps:
-        logs = logs / f"resumed-at-{model.num_timesteps}"
-    model.set_logger(run_logger(logs, verbose))
-    start = time.perf_counter()
-    remaining = config.total_timesteps - model.num_timesteps
-    if remaining > 0:
-        model.learn(remaining, callback=[
-            _evaluation_callback(config, seed, "sac", eval_env, rows),
-            step_checkpoint_callback(checkpoint, config.pebble.num_interact,
-                                     lambda: {"rows": rows}, envs=[eval_env])],
-                    reset_num_timesteps=model.num_timesteps == 0)
-    seconds = time.perf_counter() - start
-    model.logger.dump(model.num_timesteps)
-    model.save(out / f"sac_seed{seed}.zip")
-    result = {"seed": seed, "learner": "sac", "rows": rows, "seconds": seconds, "feedback": 0,
-              "labeled_feedback": 0, "reward_dtype": "true reward"}
-    checkpoint.finish(result)
-    return result
 
 
 def _train_ppo(config: PebbleConfig, seed: int, out: Path, verbose: int,
