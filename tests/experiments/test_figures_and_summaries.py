@@ -133,7 +133,7 @@ def test_pebble_summary_has_a_success_column_only_with_success(tmp_path):
 
 
 def test_validation_summary_counts_people_and_tests_only_from_three_rankings():
-    from prefenvs.experiments.validation_study import rank_statistics, validation_markdown
+    from prefenvs.experiments.option_study.validation import rank_statistics, validation_markdown
 
     two = np.array([[1, 2, 3, 4, 5], [2, 1, 3, 4, 5]])
     text = "\n".join(validation_markdown(rank_statistics(two),

@@ -25,7 +25,7 @@ Preset = Literal[tuple(PRESETS)]  # type: ignore[valid-type]
 """A B-Pref preset of :data:`oracles.simulated.scripted.PRESETS`."""
 Precision = Literal["auto", "float32", "bfloat16"]
 """Reward-training arithmetic (``agents.common.reward_models.PRECISIONS``, which imports torch;
-``tests/experiments/test_config_defaults.py`` keeps the two equal)."""
+``tests/experiments/common/test_config_defaults.py`` keeps the two equal)."""
 
 
 class ScriptedTeacherConfig(StrictModel):
@@ -53,7 +53,7 @@ class ScriptedTeacherConfig(StrictModel):
 class PebbleSettings(StrictModel):
     """PEBBLE's own arguments, with :class:`agents.PEBBLE`'s defaults.
 
-    ``tests/experiments/test_config_defaults.py`` keeps the defaults equal.
+    ``tests/experiments/common/test_config_defaults.py`` keeps the defaults equal.
     """
 
     max_feedback: int = Field(1400, ge=1)

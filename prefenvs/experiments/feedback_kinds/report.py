@@ -177,7 +177,7 @@ def read_feedback_metrics(path: str | Path) -> list[dict[str, Any]]:
     """The rows of a run's ``metrics.csv`` with their types, as :func:`feedback_table` takes.
 
     So a committed ``metrics.csv`` regenerates its ``table.md`` and ``tests.csv``
-    (``tests/experiments/test_feedback_kinds_results.py``). Files from before the
+    (``tests/experiments/feedback_kinds/test_feedback_kinds_results.py``). Files from before the
     person-minutes ladder have no ``ladder`` column: their rows are all ``labels``.
     """
     rows = read_csv_typed(path, ints={"budget", "seed", "queries", "labels"},

@@ -123,7 +123,7 @@ class MultiObjectiveTeacherConfig(StrictModel):
 class MosaicSettings(StrictModel):
     """MOSAIC's own arguments, with :class:`agents.MOSAIC`'s defaults.
 
-    ``tests/experiments/test_config_defaults.py`` keeps the defaults equal.
+    ``tests/experiments/common/test_config_defaults.py`` keeps the defaults equal.
     """
 
     highlight_lambda: float = Field(0.9, ge=0, le=1)

@@ -2,7 +2,7 @@
 
 Everything here is computed from the rows of a run's ``metrics.csv`` (:func:`read_metrics`),
 so the committed CSV regenerates the committed table and conclusions
-(``tests/experiments/test_reward_learning.py`` checks the docs against it).
+(``tests/experiments/reward_learning/test_reward_learning.py`` checks the docs against it).
 
 Tests: per (task, teacher, ladder, budget, metric), the seeds pair a kind with comparisons
 (same seed, same ensemble initialization); a paired t-test (:func:`scipy.stats.ttest_rel`) of

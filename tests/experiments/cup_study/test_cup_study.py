@@ -10,7 +10,7 @@ from oracles import LabelStore
 from oracles.errors import ConfigError
 from prefenvs.experiments.registry import load_experiment_config, run_experiment
 
-CONFIGS = Path(__file__).resolve().parents[2] / "configs"
+CONFIGS = Path(__file__).resolve().parents[3] / "configs"
 
 
 @pytest.mark.parametrize("name", ["cup_and_ball_study1.yaml", "cup_and_ball_study2.yaml",

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from prefenvs.experiments.reward_learning_replication import (
+from prefenvs.experiments.reward_learning.replication import (
     REPLICATION_FIELDS,
     _order,
     main,
@@ -137,9 +137,9 @@ def _fields(rows, keys):
 def test_committed_replication_matches_the_docs():
     """docs/results/reward_learning/replication.csv and the docs' sentences come from the
     committed metrics of both seed sets."""
-    from prefenvs.experiments.reward_learning_report import read_metrics
+    from prefenvs.experiments.reward_learning.report import read_metrics
 
-    root = Path(__file__).resolve().parents[2]
+    root = Path(__file__).resolve().parents[3]
     results = root / "docs" / "results" / "reward_learning"
     first = read_metrics(results / "metrics.csv")
     second = read_metrics(results / "replication" / "metrics.csv")
@@ -180,9 +180,9 @@ def test_two_seed_blocks_of_one_feedback_kinds_run_are_compared(tmp_path, capsys
 def test_committed_ladder_replication_splits_its_seeds_and_matches_the_docs():
     """The ladder's replication compares its seeds 0-9 with 10-19 under every teacher: the
     committed CSV and table come from its committed metrics, and the docs include the table."""
-    from prefenvs.experiments.reward_learning_report import read_metrics
+    from prefenvs.experiments.reward_learning.report import read_metrics
 
-    root = Path(__file__).resolve().parents[2]
+    root = Path(__file__).resolve().parents[3]
     results = root / "docs" / "results" / "reward_learning_ladder"
     rows = read_metrics(results / "metrics.csv")
     first = [r for r in rows if r["seed"] < 10]

@@ -13,7 +13,7 @@ from prefenvs.experiments.mosaic import MosaicAblationConfig, ablation_table
 from prefenvs.experiments.runs import read_csv_typed
 from prefenvs.experiments.stats import paired_difference
 
-RUN = Path(__file__).resolve().parents[2] / "docs" / "results" / "mosaic_inheritance"
+RUN = Path(__file__).resolve().parents[3] / "docs" / "results" / "mosaic_inheritance"
 
 
 def _rows():

@@ -16,7 +16,7 @@ from prefenvs.experiments.reward_learning import (
     RewardSettings,
     run_reward_learning,
 )
-from prefenvs.experiments.reward_learning_report import FIELDS, read_metrics
+from prefenvs.experiments.reward_learning.report import FIELDS, read_metrics
 
 NEW = ("train_accuracy", "val_accuracy", "fit_stopped", "minibatches")
 BUDGETS = [10, 100]  # 100 x 0.2 = 20 held out: the smallest split
@@ -81,7 +81,7 @@ def test_a_generous_cap_leaves_no_fit_capped(runs):
 
 
 def test_old_metrics_without_the_columns_still_read():
-    root = Path(__file__).resolve().parents[2]
+    root = Path(__file__).resolve().parents[3]
     old = root / "docs" / "results" / "reward_learning_ladder" / "metrics.csv"
     if not old.is_file():
         pytest.skip(f"no committed {old}")

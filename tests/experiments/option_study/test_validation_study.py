@@ -7,7 +7,7 @@ import pytest
 
 from oracles import LabelStore, PreferenceSpaceUser, RankingAnswer
 from prefenvs.elmap.front import pareto_front
-from prefenvs.experiments.validation_study import (
+from prefenvs.experiments.option_study.validation import (
     ROLES,
     ValidationStudyConfig,
     rank_statistics,
@@ -103,7 +103,7 @@ def test_roles_on_one_front_point_are_shown_as_different_options(small_demo):
     assert equal_options(validation_query(opts, np.arange(5), "reach", small_demo)) == []
 
 
-COMMITTED = Path(__file__).resolve().parents[2] / "docs" / "results" / "validation_study"
+COMMITTED = Path(__file__).resolve().parents[3] / "docs" / "results" / "validation_study"
 
 
 def test_the_committed_run_is_the_configs_run(tmp_path):

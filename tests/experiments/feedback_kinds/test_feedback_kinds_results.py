@@ -14,10 +14,10 @@ from prefenvs.experiments.feedback_kinds import (
     feedback_table,
     read_feedback_metrics,
 )
-from prefenvs.experiments.feedback_kinds_report import LOOK_FAMILY, sequential_kind_tests
+from prefenvs.experiments.feedback_kinds.report import LOOK_FAMILY, sequential_kind_tests
 from prefenvs.experiments.sequential import read_looks
 
-RESULTS = Path(__file__).resolve().parents[2] / "docs" / "results"
+RESULTS = Path(__file__).resolve().parents[3] / "docs" / "results"
 RUNS = sorted(p.parent for p in RESULTS.glob("feedback_kinds_*/metrics.csv"))
 
 

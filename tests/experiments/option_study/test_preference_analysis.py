@@ -10,7 +10,7 @@ from scipy import stats
 from oracles import LabelStore, PreferenceSpaceUser, RecordingTeacher
 from prefenvs.envs.option_selection.env import OptionSelectionEnv
 from prefenvs.experiments.option_study import run_session
-from prefenvs.experiments.preference_analysis import (
+from prefenvs.experiments.option_study.analysis import (
     OBJECTIVES,
     PreferenceAnalysisConfig,
     Selections,
@@ -20,7 +20,7 @@ from prefenvs.experiments.preference_analysis import (
     separability,
     simulate_selections,
 )
-from prefenvs.experiments.preference_analysis_tables import analysis_tables
+from prefenvs.experiments.option_study.tables import analysis_tables
 from prefenvs.resources import find_config
 
 
@@ -205,7 +205,7 @@ def read_rows(path):
 
 
 def test_a_run_writes_the_tables_of_every_population(tmp_path, small_front):
-    from prefenvs.experiments.preference_analysis import run_preference_analysis
+    from prefenvs.experiments.option_study.analysis import run_preference_analysis
 
     config = PreferenceAnalysisConfig(
         tasks=[{"source": "synthetic:reach", "n": 40}, {"source": "synthetic:push", "n": 40},

@@ -21,7 +21,7 @@ from prefenvs.experiments.option_study import (
     session_scores,
 )
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[3]
 TINY = {"tasks": [{"source": "synthetic:reach", "n": 50}], "presenters": ["paper"],
         "executions": 1, "front": {"n_evals": 100, "pop_size": 50}}
 

@@ -13,13 +13,18 @@ import pytest
 from prefenvs.experiments.registry import experiment_kind
 from prefenvs.experiments.reward_learning import RewardLearningConfig, pair_accuracy
 from prefenvs.experiments.reward_learning import pools as segment_pools
-from prefenvs.experiments.reward_learning_report import (
+from prefenvs.experiments.reward_learning.pools import (
+    BehaviourConfig,
+    PoolSettings,
+    load_pool,
+    make_pool,
+)
+from prefenvs.experiments.reward_learning.report import (
     holm,
     paired_tests,
     read_metrics,
     reward_learning_table,
 )
-from prefenvs.experiments.segment_pools import BehaviourConfig, PoolSettings, load_pool, make_pool
 
 PENDULUM = {"env_id": "Pendulum-v1", "rating_range": [-16.2736044, 0.0],
             "behaviours": [{"kind": "random"}, {"kind": "sac", "steps": 150}]}
@@ -133,7 +138,7 @@ def test_one_holm_family_is_the_declared_metrics_the_rest_are_secondary():
 
 
 def test_conclusions_name_only_better_and_worse_differences():
-    from prefenvs.experiments.reward_learning_report import conclusions
+    from prefenvs.experiments.reward_learning.report import conclusions
 
     oracle = _rows(0.2, 10)
     noisy = [{**r, "teacher": "noisy"} for r in _rows(-0.2, 10)]
@@ -231,9 +236,9 @@ def test_committed_results_regenerate_the_docs_table_and_conclusions(folder):
     from pathlib import Path
 
     from prefenvs.experiments.config import read_yaml
-    from prefenvs.experiments.reward_learning_report import conclusions
+    from prefenvs.experiments.reward_learning.report import conclusions
 
-    root = Path(__file__).resolve().parents[2]
+    root = Path(__file__).resolve().parents[3]
     results = root / "docs" / "results" / folder
     config = RewardLearningConfig.model_validate(read_yaml(results / "config.yaml"))
     rows = read_metrics(results / "metrics.csv")

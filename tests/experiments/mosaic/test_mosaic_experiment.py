@@ -11,7 +11,7 @@ from oracles.errors import ConfigError
 from prefenvs.experiments.config import validate_config
 from prefenvs.experiments.registry import load_experiment_config, run_experiment
 
-CONFIGS = Path(__file__).parents[2] / "configs"
+CONFIGS = Path(__file__).parents[3] / "configs"
 
 
 @pytest.mark.parametrize("name", ["mosaic_ablation.yaml", "mosaic_metaworld.yaml"])

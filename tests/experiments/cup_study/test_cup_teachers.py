@@ -6,7 +6,7 @@ import pytest
 
 from oracles import LabelStore
 from oracles.queries import Comparison, ComparisonAnswer, Rating, RatingAnswer
-from prefenvs.experiments.cup_teachers import COLUMNS, main, teacher_agreement
+from prefenvs.experiments.cup_study.teachers import COLUMNS, main, teacher_agreement
 
 SEG = np.zeros((4, 3))
 

@@ -23,7 +23,7 @@ from prefenvs.experiments.cup_study import CupStudyConfig, comparison_tests
 from prefenvs.experiments.registry import load_experiment_config
 from prefenvs.experiments.stats import mean_ci
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 RESULTS = ROOT / "docs" / "results"
 MOMENTUM, STARTS = RESULTS / "cup_study1_momentum", RESULTS / "cup_study1_starts"
 CONFIGS = {MOMENTUM: ROOT / "configs" / "cup_and_ball_study1_momentum.yaml",
