@@ -1,12 +1,13 @@
 """What every learning run shares: one recipe, its SB3 logger, the evaluation of its policy.
 
-:func:`run_learner` is the recipe of the ``pebble``, ``mosaic_ablation`` and ``feedback_kinds``
-runs: resume from the last checkpoint or build the learner, log into ``logs/<run>`` (a resumed
-run into ``resumed-at-<step>`` below it), learn the remaining steps while checkpointing, and
-time it. The kind passes in what is its own: the learner class, its env, its (recording)
-teacher, how to build it, and its evaluation callbacks. :func:`mean_return` evaluates a
-policy on seeded episodes; :func:`evaluate_with_success` is SB3's ``evaluate_policy`` with
-Meta-world's success flag.
+:func:`open_run` and :func:`run_learner` are the recipe of the ``pebble``, ``mosaic_ablation``
+and ``feedback_kinds`` runs: a finished run's result as it is; else resume from the last
+checkpoint or build the learner, log into ``logs/<run>`` (a resumed run into
+``resumed-at-<step>`` below it), learn the remaining steps while checkpointing, and time it.
+The kind passes in what is its own: the learner class, its env, its (recording) teacher, how to
+build it, and its evaluation callbacks. :func:`mean_return` evaluates a policy on seeded
+episodes; :func:`evaluate_with_success` is SB3's ``evaluate_policy`` with Meta-world's success
+flag.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from prefenvs.experiments.checkpoints import (
 )
 
 __all__ = ["LearnerRun", "evaluate_with_success", "learner_kwargs", "make_sac", "mean_return",
-           "recording_teacher", "run_learner", "run_logger"]
+           "open_run", "recording_teacher", "run_learner", "run_logger"]
 
 
 @dataclass
@@ -41,6 +42,21 @@ class LearnerRun:
     evaluation callbacks appended."""
     seconds: float
     """Wall time of ``learn`` alone [s] (0 when nothing was left to learn)."""
+
+
+def open_run(folder: Path, torch_threads: int) -> tuple[LearningCheckpoint, dict[str, Any] | None]:
+    """A learning run's checkpoints in ``folder`` and its result if it finished (then return it).
+
+    A run still to go gets ``torch_threads`` torch threads (1 is fastest for the small networks
+    of these runs on shared cores).
+    """
+    checkpoint = LearningCheckpoint(folder)
+    finished = checkpoint.result()
+    if finished is None:
+        import torch as th
+
+        th.set_num_threads(torch_threads)
+    return checkpoint, finished
 
 
 def run_learner(checkpoint: LearningCheckpoint, cls: Any, env: Any, teacher: Any,

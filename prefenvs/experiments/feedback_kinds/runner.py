@@ -52,13 +52,11 @@ from typing import Any
 import numpy as np
 
 from oracles.errors import FeedbackBudgetWarning
-from prefenvs.experiments.checkpoints import (
-    LearningCheckpoint,
-)
 from prefenvs.experiments.common.learning import (
     learner_kwargs,
     make_sac,
     mean_return,
+    open_run,
     recording_teacher,
     run_learner,
     run_logger,
@@ -132,8 +130,6 @@ def _random_return(task: FeedbackTaskConfig, episodes: int, seed: int) -> float:
 def _train_one(data: dict[str, Any], task_index: int, kind: str, ladder: str, rung: int,
                answers: int, seed: int, out_dir: str, verbose: int) -> dict[str, Any]:
     """One run: ``answers`` queries of ``kind`` (rung ``rung`` of ``ladder``); its result row."""
-    import torch as th
-
     from oracles import MultiObjectiveTeacher
 
     with warnings.catch_warnings():  # the budget warnings were given when the config loaded
@@ -142,11 +138,9 @@ def _train_one(data: dict[str, Any], task_index: int, kind: str, ladder: str, ru
     task = config.tasks[task_index]
     rung_name = f"b{answers}" if ladder == "labels" else f"m{rung}"
     name = f"{task.env_id.replace('/', '_')}_{kind}_{rung_name}_seed{seed}"
-    checkpoint = LearningCheckpoint(Path(out_dir) / "checkpoints" / name)
-    finished = checkpoint.result()
+    checkpoint, finished = open_run(Path(out_dir) / "checkpoints" / name, config.torch_threads)
     if finished is not None:
         return finished
-    th.set_num_threads(config.torch_threads)
     env = _make_env(task, seed)
     eval_env = _make_env(task, seed + 10_000)
     base = {"task": task.env_id, "kind": kind, "ladder": ladder, "budget": rung, "seed": seed}

@@ -35,12 +35,10 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from oracles.errors import ConfigError
-from prefenvs.experiments.checkpoints import (
-    LearningCheckpoint,
-)
 from prefenvs.experiments.common.learning import (
     learner_kwargs,
     mean_return,
+    open_run,
     recording_teacher,
     run_learner,
 )
@@ -204,7 +202,6 @@ def check_mosaic_tasks(config: MosaicAblationConfig) -> None:
 
 def _train_one(data: dict[str, Any], task_index: int, condition: str, seed: int,
                out_dir: str, verbose: int) -> dict[str, Any]:
-    import torch as th
     from stable_baselines3.common.callbacks import BaseCallback
 
     import prefenvs  # noqa: F401  (registers the ids)
@@ -216,11 +213,9 @@ def _train_one(data: dict[str, Any], task_index: int, condition: str, seed: int,
     config = MosaicAblationConfig.model_validate(data)
     task = config.tasks[task_index]
     run_name = f"{task.env_id.replace('/', '_')}_{condition}_seed{seed}"
-    checkpoint = LearningCheckpoint(Path(out_dir) / "checkpoints" / run_name)
-    finished = checkpoint.result()
+    checkpoint, finished = open_run(Path(out_dir) / "checkpoints" / run_name, config.torch_threads)
     if finished is not None:
         return finished
-    th.set_num_threads(config.torch_threads)
     w = np.asarray(task.weights)
     env = make_mosaic_env(task.env_id, w, **task.env_kwargs)
     features = task.objective_names(len(w))

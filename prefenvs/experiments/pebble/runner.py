@@ -38,6 +38,7 @@ from prefenvs.experiments.common.learning import (
     evaluate_with_success,
     learner_kwargs,
     make_sac,
+    open_run,
     recording_teacher,
     run_learner,
     run_logger,
@@ -154,7 +155,6 @@ def _train_one(config_data: dict[str, Any], seed: int, out_dir: str, verbose: in
 
     ``learner`` is ``"pebble"`` or ``"sac"`` (the true-reward baseline).
     """
-    import torch as th
     from stable_baselines3.common.monitor import Monitor
 
     with warnings.catch_warnings():  # the budget warning was given when the config loaded
@@ -162,11 +162,9 @@ def _train_one(config_data: dict[str, Any], seed: int, out_dir: str, verbose: in
         config = PebbleConfig.model_validate(config_data)
     out = Path(out_dir)
     name = f"seed{seed}" if learner == "pebble" else f"sac-seed{seed}"
-    checkpoint = LearningCheckpoint(out / "checkpoints" / name)
-    finished = checkpoint.result()
+    checkpoint, finished = open_run(out / "checkpoints" / name, config.torch_threads)
     if finished is not None:
         return finished
-    th.set_num_threads(config.torch_threads)
     env = _make_env(config, seed)
     eval_env = Monitor(_make_env(config, seed + 10_000, config.eval_env_id))
     if learner == "sac" and config.learner == "prefppo":
