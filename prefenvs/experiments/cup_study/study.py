@@ -14,7 +14,7 @@ cores and write into the run folder:
 - ``runs/<condition>_<i>/labels.sqlite``: every rating or comparison of that run, written by
   :class:`oracles.RecordingTeacher` before the learner saw it;
 - ``teacher_agreement.csv``: what the answers carried of the camera's ordering, per condition
-  (:mod:`prefenvs.experiments.cup_teachers`, read from those stores).
+  (:mod:`prefenvs.experiments.cup_study.teachers`, read from those stores).
 
 A run that never hits counts its first hit as the budget (80) in the table (censored); the
 number of such runs is given beside it.

@@ -4,7 +4,7 @@ Which kind teaches the best reward per label and per person-minute, under each B
 teacher, is decided here before any policy is trained.
 
 Per task a pool of segments is drawn once from a spread of behaviours
-(:mod:`prefenvs.experiments.segment_pools`: random actions, SAC checkpoints trained on the
+(:mod:`prefenvs.experiments.reward_learning.pools`: random actions, SAC checkpoints trained on the
 true reward, Meta-world's scripted expert with noise) and cached; a disjoint held-out pool
 comes from the same behaviours. Every (task, teacher, kind, seed) then
 
