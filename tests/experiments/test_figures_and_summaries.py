@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from prefenvs.experiments import option_figures
+from prefenvs.experiments.option_study import figures as option_figures
 from prefenvs.experiments.plotting import band_note, check_labelled, integer_ticks, mean_band
 from prefenvs.experiments.runs import pyplot
 from prefenvs.experiments.stats import (
@@ -133,7 +133,7 @@ def test_pebble_summary_has_a_success_column_only_with_success(tmp_path):
 
 
 def test_validation_summary_counts_people_and_tests_only_from_three_rankings():
-    from prefenvs.experiments.validation_study import rank_statistics, validation_markdown
+    from prefenvs.experiments.option_study.validation import rank_statistics, validation_markdown
 
     two = np.array([[1, 2, 3, 4, 5], [2, 1, 3, 4, 5]])
     text = "\n".join(validation_markdown(rank_statistics(two),
@@ -173,7 +173,7 @@ def test_front_and_validation_figures_label_every_panel(monkeypatch, tmp_path, s
                                                        small_front):
     from prefenvs.elmap import figures
     from prefenvs.elmap.front import pareto_front
-    from prefenvs.experiments import validation_study
+    from prefenvs.experiments.option_study import validation as validation_study
 
     figs = []
     real_save = figures._save
