@@ -88,9 +88,8 @@ class BPrefSACPolicy(SACPolicy):
         log_std_bounds: passed to the actor (default (-5, 2)).
         *args, **kwargs: those of :class:`stable_baselines3.sac.policies.SACPolicy`.
 
-    The fast gradient step of :class:`~agents.common.fast_sac.FastSAC` covers SB3's clamped
-    log-std only, so a model with this policy takes SB3's own step (the same algorithm, about
-    1.2-1.5x slower per step here).
+    :class:`~agents.common.fast_sac.FastSAC`'s fast gradient step runs this actor too
+    (:mod:`agents.common.squashed_gaussian`), with the same updates as SB3's step on it.
     """
 
     def __init__(self, *args: Any, log_std_bounds: tuple[float, float] = BPREF_LOG_STD_BOUNDS,

@@ -5,9 +5,11 @@ SB3's ``SAC.train`` computes (same losses, same order of updates, same random dr
 
 - fused Adam (``torch.optim.Adam(fused=True)``: one kernel per step instead of about ten
   tensor operations per parameter) for the actor, the critic and the entropy coefficient;
-- the gradients derived by hand for SB3's ReLU MLPs (no autograd graph): each layer one fused
-  oneDNN linear + ReLU forward, two products and a ReLU mask backward; the squashed-Gaussian
-  log-probability in closed form; the entropy coefficient's gradient written directly (it is
+- the gradients derived by hand for SB3's ReLU MLPs (no autograd graph,
+  :mod:`agents.common.relu_mlp`): each layer one fused oneDNN linear + ReLU forward, two
+  products and a ReLU mask backward; the squashed-Gaussian log-probability in closed form, with
+  SB3's clamped log-std or B-Pref's tanh-bounded one (:mod:`agents.common.squashed_gaussian`);
+  the entropy coefficient's gradient written directly (it is
   ``-mean(log_prob + target_entropy)``); the actor on observations and next observations in one
   pass;
 - the actor loss back-propagated into the actor only (SB3 also computes the critics' weight
@@ -16,6 +18,7 @@ SB3's ``SAC.train`` computes (same losses, same order of updates, same random dr
   :func:`~stable_baselines3.common.utils.polyak_update`), every ``target_update_interval``
   updates counted over the run (SB3 counts within one ``train`` call, so with one gradient step
   per call its interval has no effect; B-Pref updates every 2 steps);
+- B-Pref's temperature learning rate (``ent_coef_lr``), also under SB3's own step;
 - exploration actions drawn the same lean way (SB3's ``predict`` round trip is skipped);
 - optionally (``precision="bfloat16"``) the hidden layers' matrix products in bfloat16 (AMX
   on recent Intel CPUs); the output layers, weights, optimizer state and losses stay float32.
@@ -25,7 +28,9 @@ SB3's ``SAC.train`` computes (same losses, same order of updates, same random dr
   with a warning that names the reason.
 
 Everything else is SB3's: policies, replay buffers (and their hooks), callbacks, loggers,
-``save``/``load``. A model the fast step cannot read (gSDE, image or dict observations, a
+``save``/``load``. SB3's ``MlpPolicy`` and B-Pref's
+:class:`~agents.common.bpref_sac.BPrefSACPolicy` take the fast step; a model it cannot read
+(another actor, gSDE, image or dict observations, a
 features extractor other than flattening, networks other than ``nn.Linear`` layers each
 followed by SB3's default ``nn.ReLU``, batch norm) falls back to SB3's own ``train`` and
 ``_sample_action``, as does ``core="sb3"``, which makes a :class:`FastSAC` exactly SB3's SAC.
@@ -33,9 +38,7 @@ followed by SB3's default ``nn.ReLU``, batch norm) falls back to SB3's own ``tra
 
 from __future__ import annotations
 
-import math
 import warnings
-from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Literal, get_args
 
@@ -50,7 +53,11 @@ from stable_baselines3.common.type_aliases import GymEnv
 from stable_baselines3.sac.policies import Actor
 from torch import nn
 
+from agents.common import relu_mlp
+from agents.common.bpref_sac import BPrefSACPolicy, TanhLogStdActor
 from agents.common.cpu_kernels import bfloat16_matmul_error, fused_linear_relu_error
+from agents.common.relu_mlp import ReluMLP, read_relu_mlp
+from agents.common.squashed_gaussian import SquashedGaussianActor
 
 __all__ = ["SAC_CORES", "SAC_PRECISIONS", "FastSAC", "SACCore", "SACPrecision", "fast_step_plan"]
 
@@ -66,38 +73,13 @@ SACPrecision = Literal["float32", "bfloat16"]
 SAC_PRECISIONS: tuple[str, ...] = get_args(SACPrecision)
 """Accepted ``precision`` values."""
 
-_HALF_LOG_2PI = 0.5 * math.log(2.0 * math.pi)
-_LOG_STD_MIN, _LOG_STD_MAX = -20.0, 2.0  # SB3's sac.policies caps
-_SQUASH_EPS = 1e-6  # SB3's SquashedDiagGaussianDistribution epsilon
-
-_LOW_MIN_INPUTS = 16
-"""Layers with fewer inputs stay float32 in bfloat16 mode (the cast costs more than it saves)."""
-
-
-@dataclass(frozen=True)
-class ReluMLP:
-    """The Linear layers of an MLP with a ReLU after each hidden layer (SB3's ``create_mlp``).
-
-    Modules, not tensors, are kept: the fast step reads each layer's current ``weight`` and
-    ``bias``, so in-place updates, ``load_state_dict`` and ``reset_parameters`` stay seen.
-    """
-
-    linears: tuple[nn.Linear, ...]
-    """The layers, input first."""
-    relu_last: bool
-    """Whether a ReLU follows the last layer too (the actor's body)."""
-
 
 @dataclass(frozen=True)
 class FastStepPlan:
     """The networks the fast step runs; built from a policy by :func:`fast_step_plan`."""
 
-    actor_body: ReluMLP
-    """The actor's hidden layers (``latent_pi``), each followed by a ReLU."""
-    mu: nn.Linear
-    """The actor's mean head."""
-    log_std: nn.Linear
-    """The actor's log-standard-deviation head."""
+    actor: SquashedGaussianActor
+    """The actor's body, heads and log-std rule."""
     critics: tuple[ReluMLP, ...]
     """Each Q-network."""
     targets: tuple[ReluMLP, ...]
@@ -106,34 +88,13 @@ class FastStepPlan:
     """Width of a flattened observation."""
 
 
-def _relu_mlp(module: nn.Module, relu_last: bool) -> ReluMLP | None:
-    """Read ``Linear, ReLU, ..., Linear[, ReLU]`` from an ``nn.Sequential``, else None."""
-    if not isinstance(module, nn.Sequential):
-        return None
-    layers = list(module)
-    linears: list[nn.Linear] = []
-    i = 0
-    while i < len(layers):
-        layer = layers[i]
-        if type(layer) is not nn.Linear or layer.bias is None:
-            return None
-        linears.append(layer)
-        i += 1
-        if i < len(layers) or relu_last:
-            if i >= len(layers) or type(layers[i]) is not nn.ReLU:
-                return None
-            i += 1
-    if not linears and not relu_last:
-        return None
-    return ReluMLP(tuple(linears), relu_last)
-
-
 def fast_step_plan(model: SAC) -> FastStepPlan | None:
     """What the fast gradient step needs from ``model``'s policy, or None if it cannot run.
 
-    It runs for SB3's ``MlpPolicy`` with its default activation: a Box observation that is not
-    an image, flattening features extractors, MLPs of ``nn.Linear`` layers each followed by
-    ``nn.ReLU`` (but the Q-networks' last), no gSDE and no batch-norm statistics.
+    It runs for SB3's ``MlpPolicy`` with its default activation and for B-Pref's
+    :class:`~agents.common.bpref_sac.BPrefSACPolicy` (tanh-bounded log-std): a Box observation
+    that is not an image, flattening features extractors, MLPs of ``nn.Linear`` layers each
+    followed by ``nn.ReLU`` (but the Q-networks' last), no gSDE and no batch-norm statistics.
     """
     policy = model.policy
     if model.use_sde or not isinstance(model.observation_space, spaces.Box):
@@ -141,104 +102,29 @@ def fast_step_plan(model: SAC) -> FastStepPlan | None:
     if is_image_space(model.observation_space, check_channels=False):
         return None
     actor, critic, target = policy.actor, policy.critic, policy.critic_target
-    if type(actor).get_action_dist_params is not Actor.get_action_dist_params:
-        return None  # e.g. B-Pref's tanh-bounded log-std (agents.common.bpref_sac)
+    dist_params = type(actor).get_action_dist_params
+    if dist_params is Actor.get_action_dist_params:
+        log_std_bounds = None  # SB3's clamp
+    elif dist_params is TanhLogStdActor.get_action_dist_params:
+        log_std_bounds = actor.log_std_bounds  # B-Pref's tanh bounds
+    else:
+        return None  # an actor with distribution parameters of its own
     for net in (actor, critic, target):
         if type(net.features_extractor) is not FlattenExtractor:
             return None
     if model.batch_norm_stats or model.batch_norm_stats_target:
         return None
-    body = _relu_mlp(actor.latent_pi, relu_last=True) if len(actor.latent_pi) else ReluMLP((), True)
+    body = (read_relu_mlp(actor.latent_pi, relu_last=True) if len(actor.latent_pi)
+            else ReluMLP((), True))
     if body is None or type(actor.mu) is not nn.Linear or type(actor.log_std) is not nn.Linear:
         return None
-    critics = tuple(_relu_mlp(q, relu_last=False) for q in critic.q_networks)
-    targets = tuple(_relu_mlp(q, relu_last=False) for q in target.q_networks)
+    critics = tuple(read_relu_mlp(q, relu_last=False) for q in critic.q_networks)
+    targets = tuple(read_relu_mlp(q, relu_last=False) for q in target.q_networks)
     if any(c is None for c in (*critics, *targets)) or not critics:
         return None
     obs_dim = int(np.prod(model.observation_space.shape))
-    return FastStepPlan(body, actor.mu, actor.log_std, critics, targets, obs_dim)  # type: ignore[arg-type]
-
-
-Weights = list[tuple[th.Tensor, th.Tensor]]
-
-
-def _weights(net: ReluMLP, low: th.dtype | None) -> Weights:
-    """(weight (out, in), bias (out,)) per layer, detached, in the dtype each layer runs in.
-
-    With ``low`` (bfloat16) the hidden layers with at least :data:`_LOW_MIN_INPUTS` inputs run
-    in ``low``; a Q-network's output layer always runs in float32.
-    """
-    out: Weights = []
-    last = len(net.linears) - 1
-    for j, lin in enumerate(net.linears):
-        w, b = lin.weight.detach(), lin.bias.detach()
-        hidden = net.relu_last or j != last
-        if low is not None and hidden and w.shape[1] >= _LOW_MIN_INPUTS:
-            w, b = w.to(low), b.to(low)
-        out.append((w, b))
-    return out
-
-
-def _forward(ws: Weights, x: th.Tensor, relu_last: bool) -> tuple[th.Tensor, list[th.Tensor]]:
-    """Run a ReLU MLP on rows ``x`` (B, D_in); returns the output (float32) and each layer's input.
-
-    Each layer's input is kept (in the dtype it ran in) for :func:`_backward`; a hidden layer's
-    input is also the previous layer's ReLU output, whose sign gives the ReLU's gradient mask.
-    """
-    inputs: list[th.Tensor] = []
-    last = len(ws) - 1
-    for j, (w, b) in enumerate(ws):
-        x = x.to(w.dtype)
-        inputs.append(x)
-        if not (relu_last or j != last):
-            x = th.addmm(b, x, w.t())
-        elif x.device.type == "cpu" and w.shape[1] >= _LOW_MIN_INPUTS and \
-                fused_linear_relu_error(w.dtype) is None:
-            x = th.ops.mkldnn._linear_pointwise(x, w, b, "relu", [], "")
-        else:
-            x = th.addmm(b, x, w.t()).relu_()
-    return x.float(), inputs
-
-
-def _backward(
-    ws: Weights, inputs: list[th.Tensor], grad: th.Tensor, *, param_grads: bool = True,
-    input_grad: bool = False,
-) -> tuple[list[tuple[th.Tensor, th.Tensor]], th.Tensor | None]:
-    """Back-propagate ``grad`` (d loss / d output, (B, D_out)) through a ReLU MLP.
-
-    Args:
-        ws: the weights the forward pass ran with (:func:`_weights`).
-        inputs: each layer's input from :func:`_forward`.
-        grad: gradient of the loss with respect to the last layer's output (before a
-            ReLU that follows it, if any: the caller applies that ReLU's mask), float32.
-        param_grads: compute (d weight (out, in), d bias (out,)) per layer, float32.
-        input_grad: also return d loss / d input (B, D_in), float32.
-
-    Returns:
-        The parameter gradients (empty when not asked) and the input gradient (or None).
-    """
-    grads: list[tuple[th.Tensor, th.Tensor]] = []
-    g = grad
-    for j in range(len(ws) - 1, -1, -1):
-        w, _ = ws[j]
-        x = inputs[j]
-        g = g.to(w.dtype)
-        if param_grads:
-            grads.append((th.mm(g.t(), x).float(), g.sum(dim=0, dtype=th.float32)))
-        if j > 0:
-            g = th.ops.aten.threshold_backward(th.mm(g, w), x, 0)
-        elif input_grad:
-            g = th.mm(g, w)
-    grads.reverse()
-    return grads, (g.float() if input_grad else None)
-
-
-def _set_grads(linears: Sequence[nn.Linear], grads: list[tuple[th.Tensor, th.Tensor]]) -> None:
-    for lin, (dw, db) in zip(linears, grads, strict=True):
-        if lin.weight.requires_grad:
-            lin.weight.grad = dw
-        if lin.bias.requires_grad:
-            lin.bias.grad = db
+    return FastStepPlan(SquashedGaussianActor(body, actor.mu, actor.log_std, log_std_bounds),
+                        critics, targets, obs_dim)  # type: ignore[arg-type]
 
 
 class FastSAC(SAC):
@@ -257,9 +143,8 @@ class FastSAC(SAC):
         ent_coef_lr: the temperature's own Adam learning rate (B-Pref's ``alpha_lr``); None
             (default) keeps SB3's rule, the policy's learning rate.
         log_std_bounds: (low, high): the actor's log-std squashed into them with tanh, as
-            B-Pref's actor does (:class:`~agents.common.bpref_sac.BPrefSACPolicy`; SB3's own
-            step then, the fast one covers the clamp only); None (default): SB3's clamp to
-            [-20, 2].
+            B-Pref's actor does (:class:`~agents.common.bpref_sac.BPrefSACPolicy`, on the fast
+            step too); None (default): SB3's clamp to [-20, 2].
         **kwargs: passed to :class:`stable_baselines3.SAC`. With ``core="fast"`` and SB3's
             default Adam, ``policy_kwargs["optimizer_kwargs"]`` gets ``fused=True`` unless it
             names ``fused`` or ``foreach`` itself.
@@ -281,8 +166,6 @@ class FastSAC(SAC):
         **kwargs: Any,
     ):
         if log_std_bounds is not None:  # B-Pref's actor: "MlpPolicy" becomes BPrefSACPolicy
-            from agents.common.bpref_sac import BPrefSACPolicy
-
             if policy not in ("MlpPolicy", BPrefSACPolicy):
                 raise ValueError(f"log_std_bounds needs policy 'MlpPolicy', got {policy!r}")
             policy = BPrefSACPolicy
@@ -361,78 +244,6 @@ class FastSAC(SAC):
     def _low(self) -> th.dtype | None:
         return th.bfloat16 if self.step_precision == "bfloat16" else None
 
-    def _actor_weights(self, low: th.dtype | None) -> tuple[Weights, th.Tensor, th.Tensor]:
-        """The body's weights, and both heads stacked: weight (2 act_dim, h), bias (2 act_dim,)."""
-        plan = self._plan
-        assert plan is not None
-        heads_w = th.cat([plan.mu.weight.detach(), plan.log_std.weight.detach()])
-        heads_b = th.cat([plan.mu.bias.detach(), plan.log_std.bias.detach()])
-        return _weights(plan.actor_body, low), heads_w, heads_b
-
-    def _actor_sample(
-        self, actor_ws: tuple[Weights, th.Tensor, th.Tensor], obs: th.Tensor
-    ) -> dict[str, Any]:
-        """Squashed-Gaussian action and log-probability, as SB3's ``actor.action_log_prob``.
-
-        Args:
-            actor_ws: from :meth:`_actor_weights`.
-            obs: flat float observations, shape (B, obs_dim).
-
-        Returns:
-            "action" in [-1, 1] (B, act_dim), "log_prob" (B, 1), and what
-            :meth:`_actor_backward` needs.
-        """
-        body_ws, heads_w, heads_b = actor_ws
-        latent, inputs = _forward(body_ws, obs, relu_last=True)
-        heads = th.addmm(heads_b, latent, heads_w.t())
-        mean, log_std_raw = heads.chunk(2, dim=1)
-        log_std = th.clamp(log_std_raw, _LOG_STD_MIN, _LOG_STD_MAX)
-        std = log_std.exp()
-        eps = th.empty_like(mean).normal_()  # the draw of torch's Normal.rsample
-        action = th.tanh(mean + eps * std)
-        squash = 1 - action.square()
-        # Normal log-density of the draw (((g - mean) / std)^2 = eps^2), minus tanh's Jacobian
-        log_prob = (-0.5 * eps.square() - log_std - _HALF_LOG_2PI).sum(dim=1)
-        log_prob = log_prob - th.log(squash + _SQUASH_EPS).sum(dim=1)
-        return {"action": action, "log_prob": log_prob.reshape(-1, 1), "latent": latent,
-                "inputs": inputs, "eps": eps, "std": std, "squash": squash,
-                "log_std_raw": log_std_raw}
-
-    def _actor_backward(
-        self, actor_ws: tuple[Weights, th.Tensor, th.Tensor], sample: dict[str, Any],
-        d_action: th.Tensor, d_log_prob: float,
-    ) -> None:
-        """Write the actor's parameter gradients of a loss into their ``.grad``.
-
-        Args:
-            actor_ws: the weights ``sample`` was drawn with.
-            sample: from :meth:`_actor_sample`.
-            d_action: d loss / d action through everything but the log-probability, (B, act).
-            d_log_prob: d loss / d log_prob of every row (the loss is linear in it).
-        """
-        plan = self._plan
-        assert plan is not None
-        body_ws, heads_w, _ = actor_ws
-        action, squash = sample["action"], sample["squash"]
-        # log_prob = sum(-eps^2 / 2 - log_std - c) - sum(log(1 - a^2 + eps0)), a = tanh(g)
-        d_action = d_action + d_log_prob * 2 * action / (squash + _SQUASH_EPS)
-        d_gauss = d_action * squash
-        raw = sample["log_std_raw"]
-        in_range = (raw >= _LOG_STD_MIN) & (raw <= _LOG_STD_MAX)  # torch.clamp's gradient
-        d_log_std = (d_gauss * sample["eps"] * sample["std"] - d_log_prob) * in_range
-        d_heads = th.cat([d_gauss, d_log_std], dim=1)
-        latent = sample["latent"]
-        d_heads_w = th.mm(d_heads.t(), latent)
-        d_heads_b = d_heads.sum(dim=0)
-        act_dim = d_gauss.shape[1]
-        _set_grads((plan.mu, plan.log_std), [
-            (d_heads_w[:act_dim], d_heads_b[:act_dim]), (d_heads_w[act_dim:], d_heads_b[act_dim:])
-        ])
-        if body_ws:
-            d_latent = th.ops.aten.threshold_backward(th.mm(d_heads, heads_w), latent, 0)
-            grads, _ = _backward(body_ws, sample["inputs"], d_latent)
-            _set_grads(plan.actor_body.linears, grads)
-
     def _update_learning_rate(self, optimizers: Any) -> None:
         super()._update_learning_rate(optimizers)
         if self.ent_coef_lr is not None and self.ent_coef_optimizer is not None:
@@ -484,10 +295,11 @@ class FastSAC(SAC):
         next_obs = data.next_observations.reshape(obs.shape[0], -1).float()
         n = obs.shape[0]
 
-        actor_ws = self._actor_weights(low)
+        actor = plan.actor
+        actor_ws = actor.weights(low)
         # the actor on obs and next obs in one pass; its noise is drawn in SB3's order (obs
         # rows first), the same numbers as SB3's two draws when n x act_dim is a multiple of 16
-        both = self._actor_sample(actor_ws, th.cat([obs, next_obs]))
+        both = actor.sample(actor_ws, th.cat([obs, next_obs]))
         pi, nxt = _rows(both, slice(0, n)), _rows(both, slice(n, 2 * n))
         log_prob = pi["log_prob"]
         if learn_ent:
@@ -505,7 +317,8 @@ class FastSAC(SAC):
 
         x_next = th.cat([next_obs, nxt["action"]], dim=1)
         next_q = th.stack([
-            _forward(_weights(net, low), x_next, relu_last=False)[0] for net in plan.targets
+            relu_mlp.forward(relu_mlp.weights(net, low), x_next, relu_last=False)[0]
+            for net in plan.targets
         ]).amin(dim=0)
         next_q = next_q - ent_coef * nxt["log_prob"]
         target_q = data.rewards + (1 - data.dones) * discounts * next_q
@@ -514,30 +327,30 @@ class FastSAC(SAC):
         x = th.cat([obs, data.actions], dim=1)
         critic_loss = th.zeros(())
         for net in plan.critics:
-            ws = _weights(net, low)
-            q, inputs = _forward(ws, x, relu_last=False)
+            ws = relu_mlp.weights(net, low)
+            q, inputs = relu_mlp.forward(ws, x, relu_last=False)
             err = q - target_q
             critic_loss = critic_loss + 0.5 * err.square().mean()
-            grads, _ = _backward(ws, inputs, err / n)
-            _set_grads(net.linears, grads)
+            grads, _ = relu_mlp.backward(ws, inputs, err / n)
+            relu_mlp.set_grads(net.linears, grads)
         self.critic.optimizer.step()
 
         # actor: loss = mean(ent_coef * log_prob - min_i q_i(obs, pi)), with the updated critic
         x_pi = th.cat([obs, pi["action"]], dim=1)
         runs = []
         for net in plan.critics:
-            ws = _weights(net, low)
-            runs.append((ws, *_forward(ws, x_pi, relu_last=False)))
+            ws = relu_mlp.weights(net, low)
+            runs.append((ws, *relu_mlp.forward(ws, x_pi, relu_last=False)))
         q_pi = th.stack([q for _, q, _ in runs])
         min_q, which = q_pi.min(dim=0)  # first minimum on ties, as SB3's th.min
         actor_loss = (ent_coef * log_prob - min_q).mean()
         d_action = th.zeros_like(pi["action"])
         for i, (ws, _, inputs) in enumerate(runs):
             d_q = -(which == i).to(obs.dtype) / n
-            _, d_x = _backward(ws, inputs, d_q, param_grads=False, input_grad=True)
+            _, d_x = relu_mlp.backward(ws, inputs, d_q, param_grads=False, input_grad=True)
             assert d_x is not None
             d_action += d_x[:, plan.obs_dim:]
-        self._actor_backward(actor_ws, pi, d_action, float(ent_coef) / n)
+        actor.backward(actor_ws, pi, d_action, float(ent_coef) / n)
         self.actor.optimizer.step()
         return th.stack([ent_coef.reshape(()), actor_loss, critic_loss, ent_loss.reshape(())])
 
@@ -562,12 +375,7 @@ class FastSAC(SAC):
         plan = self._plan
         with th.no_grad():
             obs = th.as_tensor(self._last_obs, device=self.device).reshape(n_envs, -1).float()
-            # float32 always: a few rows gain nothing from bfloat16
-            latent, _ = _forward(_weights(plan.actor_body, None), obs, relu_last=True)
-            mean = th.addmm(plan.mu.bias, latent, plan.mu.weight.t())
-            log_std = th.addmm(plan.log_std.bias, latent, plan.log_std.weight.t())
-            std = th.clamp(log_std, _LOG_STD_MIN, _LOG_STD_MAX).exp()
-            action = th.tanh(mean + th.empty_like(mean).normal_() * std)
+            action = plan.actor.explore(obs)
         scaled_action = action.cpu().numpy().reshape((-1, *self.action_space.shape))  # type: ignore[misc]
         if action_noise is not None:
             scaled_action = np.clip(scaled_action + action_noise(), -1, 1)

@@ -121,7 +121,7 @@ def test_target_update_interval_counts_over_calls(env):
 def test_bpref_log_std_is_tanh_squashed_into_its_bounds(env):
     model = PEBBLE("MlpPolicy", env, ScriptedTeacher("oracle"), log_std_bounds=(-5, 2),
                    policy_kwargs={"net_arch": [8]}, seed=0)
-    assert isinstance(model.policy, BPrefSACPolicy) and not model.uses_fast_step
+    assert isinstance(model.policy, BPrefSACPolicy) and model.uses_fast_step
     actor = model.actor
     with th.no_grad():
         actor.log_std.bias.fill_(0.0)
