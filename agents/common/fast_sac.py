@@ -6,12 +6,12 @@ SB3's ``SAC.train`` computes (same losses, same order of updates, same random dr
 - fused Adam (``torch.optim.Adam(fused=True)``: one kernel per step instead of about ten
   tensor operations per parameter) for the actor, the critic and the entropy coefficient;
 - the gradients derived by hand for SB3's ReLU MLPs (no autograd graph,
-  :mod:`agents.common.relu_mlp`): each layer one fused oneDNN linear + ReLU forward, two
-  products and a ReLU mask backward; the squashed-Gaussian log-probability in closed form, with
-  SB3's clamped log-std or B-Pref's tanh-bounded one (:mod:`agents.common.squashed_gaussian`);
-  the entropy coefficient's gradient written directly (it is
-  ``-mean(log_prob + target_entropy)``); the actor on observations and next observations in one
-  pass;
+  :mod:`agents.common.relu_mlp`): each layer one ``addmm`` + ReLU forward (SB3's arithmetic;
+  oneDNN's fused linear + ReLU in bfloat16), two products and a ReLU mask backward; the
+  squashed-Gaussian log-probability in closed form, with SB3's clamped log-std or B-Pref's
+  tanh-bounded one (:mod:`agents.common.squashed_gaussian`); the entropy coefficient's gradient
+  written directly (it is ``-mean(log_prob + target_entropy)``); the actor on observations and
+  next observations in one pass;
 - the actor loss back-propagated into the actor only (SB3 also computes the critics' weight
   gradients there, which are thrown away before they are used);
 - the Polyak update as two foreach operations (the same arithmetic as SB3's

@@ -2,9 +2,10 @@
 
 The fast SAC step (:mod:`agents.common.fast_sac`) reads each network of an SB3 SAC policy as a
 :class:`ReluMLP` (``Linear, ReLU, ..., Linear[, ReLU]``, SB3's ``create_mlp``), runs it with
-:func:`forward` (each hidden layer one fused oneDNN linear + ReLU where this CPU has the kernel,
-:mod:`agents.common.cpu_kernels`) and back-propagates with :func:`backward` (two products and a
-ReLU mask per layer). Optionally the hidden layers run in bfloat16 (:func:`weights`' ``low``);
+:func:`forward` (each hidden layer ``addmm`` + ReLU in float32; in bfloat16 one fused oneDNN
+linear + ReLU where this CPU has the kernel, :mod:`agents.common.cpu_kernels`,
+:data:`FUSED_DTYPES`) and back-propagates with :func:`backward` (two products and a ReLU mask
+per layer). Optionally the hidden layers run in bfloat16 (:func:`weights`' ``low``);
 outputs and gradients are float32.
 """
 
@@ -18,8 +19,8 @@ from torch import nn
 
 from agents.common.cpu_kernels import fused_linear_relu_error
 
-__all__ = ["LOW_MIN_INPUTS", "ReluMLP", "Weights", "backward", "forward", "read_relu_mlp",
-           "set_grads", "weights"]
+__all__ = ["FUSED_DTYPES", "LOW_MIN_INPUTS", "ReluMLP", "Weights", "backward", "forward",
+           "read_relu_mlp", "set_grads", "weights"]
 
 LOW_MIN_INPUTS = 16
 """Layers with fewer inputs stay float32 in bfloat16 mode (the cast costs more than it saves)."""
@@ -85,6 +86,17 @@ def weights(net: ReluMLP, low: th.dtype | None) -> Weights:
     return out
 
 
+FUSED_DTYPES: frozenset[th.dtype] = frozenset({th.bfloat16})
+"""Dtypes whose hidden layers run oneDNN's fused linear + ReLU (where this CPU has it); the
+others run ``addmm`` + ReLU, SB3's own arithmetic bit for bit. float32 is not among them: on an
+AVX2-only AMD EPYC the fused kernel made the whole step 1.07-1.10x slower
+(``bench/sac_step_speed.py --compare-kernels``); bfloat16 keeps it for AMX CPUs."""
+
+
+def _fused(dtype: th.dtype) -> bool:
+    return dtype in FUSED_DTYPES and fused_linear_relu_error(dtype) is None
+
+
 def forward(ws: Weights, x: th.Tensor, relu_last: bool) -> tuple[th.Tensor, list[th.Tensor]]:
     """Run a ReLU MLP on rows ``x`` (B, D_in); returns the output (float32) and each layer's input.
 
@@ -98,8 +110,7 @@ def forward(ws: Weights, x: th.Tensor, relu_last: bool) -> tuple[th.Tensor, list
         inputs.append(x)
         if not (relu_last or j != last):
             x = th.addmm(b, x, w.t())
-        elif x.device.type == "cpu" and w.shape[1] >= LOW_MIN_INPUTS and \
-                fused_linear_relu_error(w.dtype) is None:
+        elif x.device.type == "cpu" and w.shape[1] >= LOW_MIN_INPUTS and _fused(w.dtype):
             x = th.ops.mkldnn._linear_pointwise(x, w, b, "relu", [], "")
         else:
             x = th.addmm(b, x, w.t()).relu_()

@@ -77,13 +77,18 @@ def _train_both(ref, fast, calls, gradient_steps=1):
             m.train(gradient_steps, m.batch_size)
 
 
+@pytest.mark.parametrize("fused", [False, True], ids=["addmm", "fused"])
 @pytest.mark.parametrize("actor", sorted(ACTORS))
 @pytest.mark.parametrize("optimizer_class", [th.optim.SGD, th.optim.Adam])
-def test_same_updates_as_sb3(optimizer_class, actor):
+def test_same_updates_as_sb3(optimizer_class, actor, fused, monkeypatch):
     """One call (SGD: the gradients themselves) and three (Adam) land on SB3's parameters.
 
     B-Pref's actor: calls of 2 updates, so that the target moves every 2 updates in both.
+    ``fused``: float32 layers in oneDNN's fused linear + ReLU (where this CPU has it), which
+    the step keeps for bfloat16 only (``relu_mlp.FUSED_DTYPES``).
     """
+    if fused:
+        monkeypatch.setattr(relu_mlp, "FUSED_DTYPES", frozenset({th.float32, th.bfloat16}))
     ref, fast = _twins(optimizer_class, actor)
     assert fast.uses_fast_step and fast._plan.actor.log_std_bounds == (
         ACTORS[actor].get("log_std_bounds"))
@@ -205,7 +210,8 @@ def test_missing_fused_kernel_runs_plain_products(monkeypatch):
     model = FastSAC("MlpPolicy", gym.make("Pendulum-v1"), **_kwargs())
     ws = relu_mlp.weights(model._plan.critics[0], None)
     x = th.cat([x, th.zeros(64, 1)], dim=1)
-    kept, _ = relu_mlp.forward(ws, x, relu_last=False)
+    monkeypatch.setattr(relu_mlp, "FUSED_DTYPES", frozenset({th.float32, th.bfloat16}))
+    kept, _ = relu_mlp.forward(ws, x, relu_last=False)  # fused where this CPU has the kernel
     for module in (relu_mlp, fast_sac_module):
         monkeypatch.setattr(module, "fused_linear_relu_error", lambda dtype: "missing")
     plain, _ = relu_mlp.forward(ws, x, relu_last=False)
