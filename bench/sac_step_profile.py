@@ -19,7 +19,6 @@ without the profiler.
 from __future__ import annotations
 
 import argparse
-import csv
 import os
 import sys
 import time
@@ -120,7 +119,7 @@ def profiler_cost(n: int = 20000) -> float:
 
 
 def main() -> None:
-    from sac_step_speed import build, cases, networks
+    from sac_step_speed import build, cases, networks, write_csv
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     all_cases = cases()
@@ -166,12 +165,7 @@ def main() -> None:
                              "calls_per_step": calls / args.steps})
             print("\ntop operators (self ms per step): " + ", ".join(
                 f"{k} {v / args.steps * 1e3:.2f}" for k, v in top.most_common(8)) + "\n")
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    with args.out.open("w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
-    print(f"wrote {args.out}")
+    write_csv(args.out, rows)
 
 
 if __name__ == "__main__":

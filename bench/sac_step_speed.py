@@ -134,7 +134,6 @@ def time_turns(models: dict[str, object], repeats: int, steps: int) -> list[dict
     return rows
 
 
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     all_cases = cases()
@@ -214,14 +213,18 @@ def main() -> None:
     for note in kernel_notes:
         print(note)
     print(f"\nload average at end {os.getloadavg()[0]:.2f} (1 min)")
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    for path, data in ((args.out, rows),
-                       (args.out.with_name(args.out.stem + "_summary.csv"), summary)):
-        with path.open("w", newline="") as fh:
-            writer = csv.DictWriter(fh, fieldnames=list(data[0]))
-            writer.writeheader()
-            writer.writerows(data)
-        print(f"wrote {path}")
+    write_csv(args.out, rows)
+    write_csv(args.out.with_name(args.out.stem + "_summary.csv"), summary)
+
+
+def write_csv(path: Path, rows: list[dict]) -> None:
+    """Write ``rows`` (dicts with the same keys) to ``path`` with a header; say so."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    print(f"wrote {path}")
 
 
 def _cpu_name() -> str:
