@@ -141,6 +141,7 @@ def test_bpref_policy_survives_save_and_load(env, tmp_path):
     again = FastSAC.load(tmp_path / "m.zip", env=env)
     assert isinstance(again.policy, BPrefSACPolicy)
     assert again.actor.log_std_bounds == (-4.0, 1.0)
+    assert again.uses_fast_step and again._plan.actor.log_std_bounds == (-4.0, 1.0)
     with pytest.raises(ValueError, match="log_std_bounds"):
         FastSAC("CnnPolicy", env, log_std_bounds=(-5, 2))
 
