@@ -2,8 +2,9 @@
 # (networks, feedback interval, reward_batch, SAC) at a reduced step and label budget, scripted
 # oracle teacher, 3 seeds, beside SAC on the true reward (sac_baseline, the same SAC) for the same
 # seeds: return and success rate against env steps in learning_curve.png. B-Pref's tanh-bounded
-# log-std takes SB3's gradient step (the fast core covers SB3's clamp only, 1.2-1.5x faster:
-# drop log_std_bounds for it, a departure); at about 12 steps/s per process (one thread, 2-core
+# log-std and its target every 2 updates take FastSAC's step (1.30x SB3's step on this policy,
+# bench/results/sac_step_speed_summary.csv; SB3's step moved the target every update, as the
+# 30k run below did); at about 12 steps/s per process on SB3's step (one thread, 2-core
 # Xeon at 2.0 GHz) the 6 runs are about 14 core-hours, so give it a bigger machine or several
 # sessions: a re-run into the same folder resumes every run from its last checkpoint.
 # At 30k steps and seed 0 (35 min on 2 cores) PEBBLE has not started where SAC succeeds: docs/pebble.md,
