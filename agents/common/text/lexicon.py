@@ -198,6 +198,11 @@ LEXICONS: dict[str, FeatureLexicon] = {
 }
 """Built-in lexicon of every objective name prefenvs' environments use."""
 
+LUNAR_LANDER = ("landing", "shaping", "main engine fuel economy", "side engine fuel economy")
+"""mo-lunar-lander's objectives, in its reward order. Its fuel entries are costs (minus the
+fuel burnt), so their names say economy: a person who wants little fuel burnt weighs them up."""
+
+
 def _feature_sets() -> dict[str, tuple[str, ...]]:
     from prefenvs.envs.mo_metaworld import OBJECTIVES as METAWORLD
     from prefenvs.envs.social_nav import OBJECTIVES as SOCIAL_NAV
@@ -213,6 +218,10 @@ def _feature_sets() -> dict[str, tuple[str, ...]]:
         # MO-Gymnasium's envs name no objectives; their reward vectors are documented as
         "mo-halfcheetah-v5": ("speed", "control"),
         "mo-hopper-v5": ("speed", "height", "control"),
+        # ... and mo-lunar-lander's as: +-100 on landing or crash, the shaping reward, minus
+        # the main engine's and minus the side engines' fuel (high: less fuel burnt)
+        "mo-lunar-lander-v3": LUNAR_LANDER,
+        "mo-lunar-lander-continuous-v3": LUNAR_LANDER,
     }
 
 
@@ -269,9 +278,14 @@ def lexicon_for(features: Sequence[str | FeatureLexicon]) -> dict[str, FeatureLe
             for kw in out[name].keywords:
                 owners.setdefault(kw, []).append(name)
         for name in built:
-            own = set(name_words(name))
+            words = name_words(name)
+            own = set(words)
             keep = tuple(kw for kw in out[name].keywords
                          if len(owners[kw]) == 1 or kw in own)
+            if len(words) > 1 and any(len(owners.get(w, ())) > 1 for w in words):
+                # "main engine fuel" and "side engine fuel" share words: the whole name, a
+                # longer match, claims a clause that names it from the other's "fuel"
+                keep = (" ".join(words), *keep)
             if keep:
                 out[name] = replace(out[name], keywords=keep)
     return out

@@ -113,6 +113,13 @@ def explain_weights(weights: Sequence[float], features: Sequence[str]) -> str:
         weights: shape (k,), e.g. from :func:`objective_weights`.
         features: the k objective names.
 
+    Each objective is said by its lexicon's description of a high value ("keeping away from
+    people"; "the opposite of ..." for a negative weight). Objectives whose descriptions
+    coincide (two names built from one concept, "main engine fuel" and "side engine fuel")
+    are said by their names with the weight's direction instead: "less main engine fuel"
+    for a negative weight (little of it wanted), "more side engine fuel economy" for a
+    positive one.
+
     Returns:
         One or two sentences, e.g. "You care most about keeping away from people (45%), then
         about driving slowly rather than fast (35%) ...".
@@ -130,10 +137,14 @@ def explain_weights(weights: Sequence[float], features: Sequence[str]) -> str:
         return "No preference between the objectives was learned yet."
     share = np.abs(w) / total
     order = [i for i in np.argsort(-share, kind="stable") if share[i] >= 0.005]
+    descs = [lex[f].description or f for f in features]
+    shared = {d for d in descs if descs.count(d) > 1}
     parts = []
     for i in order:
-        desc = lex[features[i]].description or features[i]
-        what = desc if w[i] > 0 else f"the opposite of {desc}"
+        if descs[i] in shared:
+            what = f"{'more' if w[i] > 0 else 'less'} {features[i].replace('_', ' ')}"
+        else:
+            what = descs[i] if w[i] > 0 else f"the opposite of {descs[i]}"
         parts.append(f"{what} ({100 * share[i]:.0f}%)")
     ignored = [features[i] for i in range(len(features)) if share[i] < 0.005]
     text = "You care most about " + parts[0]
