@@ -15,7 +15,7 @@ from prefenvs.elmap.demos import (
     resample_signal,
     validate_demonstration,
 )
-from prefenvs.elmap.front import ElmapProblem, ParetoFront, pareto_front
+from prefenvs.elmap.front import ElmapProblem, ParetoFront, check_front, pareto_front
 from prefenvs.elmap.generalize import generalization_targets
 from prefenvs.elmap.keypoints import gripper_events, key_points
 from prefenvs.elmap.objectives import (
@@ -36,6 +36,7 @@ __all__ = [
     "ElmapProblem",
     "ParetoFront",
     "angular_distance",
+    "check_front",
     "count_demonstrations",
     "generalization_targets",
     "gripper_events",

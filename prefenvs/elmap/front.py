@@ -247,12 +247,20 @@ class ParetoFront:
             n_evals=self.n_evals,
             min_separation=self.min_separation,
             gripper_key_points=self.gripper_key_points,
+            objective_names=np.array(OBJECTIVE_NAMES),
         )
         return path
 
     @classmethod
     def load(cls, path: str | Path) -> ParetoFront:
-        """Read a front written by :meth:`save`."""
+        """Read a front written by :meth:`save` (``prefenvs front`` writes ``front.npz``).
+
+        Raises:
+            FileNotFoundError: no file at ``path``.
+            ValueError: another format version, objectives other than
+                :data:`~prefenvs.elmap.objectives.OBJECTIVE_NAMES` (files that record them),
+                or an invalid front (:func:`check_front`), each naming the file.
+        """
         path = Path(path)
         if not path.is_file():
             raise FileNotFoundError(f"no Pareto front file at {path}")
@@ -262,7 +270,19 @@ class ParetoFront:
                 raise ValueError(
                     f"{path}: front format version {version}, expected {FRONT_FORMAT_VERSION}"
                 )
-            return cls(
+            if "objective_names" in data:
+                names = tuple(str(n) for n in data["objective_names"])
+                if names != OBJECTIVE_NAMES:
+                    raise ValueError(f"{path}: a front over the objectives {names}; this "
+                                     f"version computes {OBJECTIVE_NAMES}")
+            try:
+                return check_front(cls._from_arrays(data))
+            except (ValueError, KeyError) as err:
+                raise ValueError(f"{path}: not a usable Pareto front: {err}") from None
+
+    @classmethod
+    def _from_arrays(cls, data) -> ParetoFront:
+        return cls(
                 demo=data["demo"],
                 key_points=data["key_points"],
                 weights=data["weights"],
@@ -275,6 +295,49 @@ class ParetoFront:
                 gripper_key_points=data["gripper_key_points"] if "gripper_key_points" in data
                 else np.zeros(0, np.int64),
             )
+
+
+def check_front(front: ParetoFront, demo: np.ndarray | None = None) -> ParetoFront:
+    """Check that a front can be chosen in (and, given ``demo``, that it was built for it).
+
+    Args:
+        front: the front, e.g. :meth:`ParetoFront.load` of a ``front.npz``.
+        demo: the demonstration it must belong to, shape (n, d); None checks only the front.
+
+    Returns:
+        ``front`` itself.
+
+    Raises:
+        ValueError: the demonstration, weights or objectives are not finite, the weights not
+            positive, the key points outside the demonstration, or ``demo`` is another
+            demonstration (another shape, or points that differ by more than 1e-9 of its
+            extent), each naming what was found.
+    """
+    d = np.asarray(front.demo, dtype=np.float64)
+    if d.ndim != 2 or d.shape[0] < 2:
+        raise ValueError(f"the front's demonstration must have shape (n, d), got {d.shape}")
+    for name, values in (("demonstration", d), ("weights", front.weights),
+                         ("objectives", front.objectives)):
+        bad = int(np.size(values) - np.isfinite(values).sum())
+        if bad:
+            raise ValueError(f"the front's {name} hold {bad} NaN or infinite values")
+    if not (front.weights > 0).all():
+        raise ValueError("the front's weights must all be > 0 (the solver scales them to max 1)")
+    keys = np.asarray(front.key_points)
+    if keys.size and not (keys.min() >= 0 and keys.max() < d.shape[0]):
+        raise ValueError(f"the front's key points {keys.tolist()} lie outside its "
+                         f"demonstration's {d.shape[0]} points")
+    if demo is not None:
+        x = np.asarray(demo, dtype=np.float64)
+        if x.shape != d.shape:
+            raise ValueError(f"the front was built for a demonstration of shape {d.shape}, "
+                             f"this one has shape {x.shape}")
+        extent = float(np.ptp(x, axis=0).max()) or 1.0
+        off = float(np.abs(x - d).max())
+        if off > 1e-9 * extent:
+            raise ValueError(f"the front was built for another demonstration: its points "
+                             f"differ from this one's by up to {off:.3g} (extent {extent:.3g})")
+    return front
 
 
 def make_algorithm(algorithm: str, pop_size: int):

@@ -27,7 +27,7 @@ from prefenvs.elmap.demos import (
     load_demonstration_and_gripper,
     validate_demonstration,
 )
-from prefenvs.elmap.front import ParetoFront, pareto_front
+from prefenvs.elmap.front import ParetoFront, check_front, pareto_front
 from prefenvs.elmap.generalize import generalization_targets
 from prefenvs.elmap.keypoints import (
     DEFAULT_KEY_POINTS,
@@ -43,7 +43,8 @@ from prefenvs.envs.option_selection.presenters import OPTIONS_PER_SCREEN, Presen
 BROAD, REFINED = 0, 1
 SCREEN_NAMES = ("broad", "refined")
 BACK = OPTIONS_PER_SCREEN  # action index of "back"
-RESET_OPTIONS = ("demonstration", "gripper", "task", "start", "end", "targets", "forget")
+RESET_OPTIONS = ("demonstration", "gripper", "front", "task", "start", "end", "targets",
+                 "forget")
 """The keys ``OptionSelectionEnv.reset(options=...)`` takes."""
 
 
@@ -96,7 +97,12 @@ class OptionSelectionEnv(gym.Env):
     by at least ``front.min_separation``. gripper: the demonstration's gripper signal, an
     array (n,), or, when ``demonstration`` is a file, its channel (a column, or an array /
     dataset / struct field name, see :func:`prefenvs.elmap.load_gripper`); its open/close
-    events become key points, which also move with a new start and end.
+    events become key points, which also move with a new start and end. front: a
+    precomputed front (a :class:`prefenvs.elmap.ParetoFront`, or the path of the ``front.npz``
+    that ``prefenvs front`` writes), used instead of computing one; its demonstration is the
+    env's (``demonstration`` may then be left out, and when given must be the same) and its
+    key points are the front's; it is thinned to ``min_separation`` as a computed one is.
+    ``front_kwargs`` and ``key_points`` then apply only to other demonstrations.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 2}
@@ -115,6 +121,7 @@ class OptionSelectionEnv(gym.Env):
         min_separation: float = DEFAULT_MIN_SEPARATION,
         min_points: int = DEFAULT_MIN_POINTS,
         gripper: np.ndarray | int | str | None = None,
+        front: ParetoFront | str | Path | None = None,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
@@ -147,7 +154,14 @@ class OptionSelectionEnv(gym.Env):
         self.reward_space = spaces.Box(-1.0, 0.0, (3,), np.float32)
         self.reward_dim = 3
         self.task = task
-        self.demo, self.gripper = self._load(demonstration, gripper)
+        self._given: list[ParetoFront] = []  # precomputed fronts, thinned on first use
+        self._thinned: dict[int, ParetoFront] = {}
+        given = self._given_front(front, demonstration)
+        self.demo, self.gripper = self._load(
+            given.demo if given is not None and demonstration is None else demonstration, gripper)
+        if given is not None:
+            check_front(given, self.demo)
+            self.demo = given.demo  # the same points (within 1e-9 of the extent), exactly
         self.front: ParetoFront | None = None
         self.targets: np.ndarray | None = None
         self._done = True
@@ -178,7 +192,52 @@ class OptionSelectionEnv(gym.Env):
             raise ValueError("gripper must be finite (no NaN or inf)")
         return demo, signal
 
+    def _given_front(self, front: ParetoFront | str | Path | None,
+                     demonstration: Any) -> ParetoFront | None:
+        """A precomputed front, loaded and checked, remembered for its demonstration."""
+        if front is None:
+            return None
+        if isinstance(front, (str, Path)):
+            front = ParetoFront.load(front)  # checks the file (format, objectives, NaN)
+        elif isinstance(front, ParetoFront):
+            check_front(front)
+        else:
+            raise ValueError(f"front must be a ParetoFront, a front.npz path or None, got "
+                             f"{type(front).__name__}")
+        if len(front) < OPTIONS_PER_SCREEN:
+            raise ValueError(f"front has {len(front)} points; at least 3 are needed for a screen")
+        self._given = [f for f in self._given if not np.array_equal(f.demo, front.demo)]
+        self._given.append(front)
+        self._thinned = {}
+        return front
+
+    def raw_front(self, demo: np.ndarray, gripper: np.ndarray | None = None) -> ParetoFront:
+        """The front this env computes for ``demo`` before thinning (``front_kwargs``).
+
+        Args:
+            demo: a demonstration, shape (n, d).
+            gripper: its gripper signal, shape (n,), or None.
+
+        Returns:
+            The front; pass it as ``front`` to other envs (the presenters of one study) to
+            compute it once.
+        """
+        demo = validate_demonstration(demo)
+        events = np.zeros(0, np.int64) if gripper is None else gripper_events(gripper)
+        keys = named_key_points(demo, self.key_points, gripper=gripper)
+        if not isinstance(self.key_points, str):
+            keys = np.union1d(keys, events)
+        return pareto_front(demo, key_points=keys, gripper_key_points=events,
+                            **self.front_kwargs)
+
     def _front_for(self, demo: np.ndarray) -> ParetoFront:
+        for i, given in enumerate(self._given):
+            if given.demo.shape == demo.shape and np.array_equal(given.demo, demo):
+                if given.min_separation >= self.min_separation:
+                    return given  # thinned already, as far as this env asks
+                if i not in self._thinned:
+                    self._thinned[i] = thin_front(given, self.min_separation, self.min_points)
+                return self._thinned[i]
         events = np.zeros(0, np.int64) if self.gripper is None else gripper_events(self.gripper)
         h = hashlib.sha256(np.ascontiguousarray(demo).tobytes())
         h.update(repr((demo.shape, sorted(self.front_kwargs.items()), self.key_points,
@@ -190,11 +249,7 @@ class OptionSelectionEnv(gym.Env):
         if path is not None and path.is_file():
             front = ParetoFront.load(path)
         else:
-            keys = named_key_points(demo, self.key_points, gripper=self.gripper)
-            if not isinstance(self.key_points, str):
-                keys = np.union1d(keys, events)
-            front = pareto_front(demo, key_points=keys, gripper_key_points=events,
-                                 **self.front_kwargs)
+            front = self.raw_front(demo, self.gripper)
             if self.min_separation > 0:
                 front = thin_front(front, self.min_separation, self.min_points)
             if path is not None:
@@ -212,7 +267,9 @@ class OptionSelectionEnv(gym.Env):
 
         Args:
             seed: seeds the environment (and, when the estimate is forgotten, the estimator).
-            options: ``demonstration`` (array or path; default: keep the current one) and
+            options: ``front`` (a precomputed front or its file, as in the constructor: its
+                demonstration becomes the env's) or ``demonstration`` (array or path;
+                default: keep the current one; with ``front``, the same one) and
                 ``gripper`` (its signal or channel, as in the constructor; default: none for a
                 new demonstration), ``task`` (a name), ``start`` and ``end`` (new positions,
                 shape (d,), that the reproductions generalize to with the front's weights; see
@@ -225,16 +282,23 @@ class OptionSelectionEnv(gym.Env):
 
         Raises:
             ValueError: ``options`` is not None or a dict or holds a key not in
-                :data:`RESET_OPTIONS`; or a demonstration, gripper, start, end or targets
-                option is refused (wrong shape, not finite).
+                :data:`RESET_OPTIONS`; or a demonstration, gripper, front, start, end or
+                targets option is refused (wrong shape, not finite, a front built for another
+                demonstration).
         """
         options = reset_options(options, RESET_OPTIONS, "OptionSelection-v0")
         super().reset(seed=seed)
-        if options.get("demonstration") is not None:
-            self.demo, self.gripper = self._load(options["demonstration"],
-                                                 options.get("gripper"))
+        given = self._given_front(options.get("front"), options.get("demonstration"))
+        demonstration = options.get("demonstration")
+        if given is not None and demonstration is None:
+            demonstration = given.demo  # a front brings its demonstration
+        if demonstration is not None:
+            self.demo, self.gripper = self._load(demonstration, options.get("gripper"))
         elif options.get("gripper") is not None:
             raise ValueError("the gripper option comes with a new demonstration")
+        if given is not None:
+            check_front(given, self.demo)
+            self.demo = given.demo
         self.task = str(options.get("task", self.task))
         if options.get("forget", seed is not None):
             self.presenter.forget(np.random.default_rng(self.np_random.integers(2**63)))

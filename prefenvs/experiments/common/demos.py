@@ -17,7 +17,7 @@ from prefenvs.elmap.synthetic import synthetic_demo
 from prefenvs.experiments.config import FileSource, Seed, StrictModel
 
 __all__ = ["LOG10_WEIGHT_LIMIT", "SYNTHETIC_PREFIX", "DemoConfig", "OptimizerConfig",
-           "front_kwargs", "load_demo_and_gripper", "load_demo_source"]
+           "check_source", "front_kwargs", "load_demo_and_gripper", "load_demo_source"]
 
 SYNTHETIC_PREFIX = "synthetic:"
 """``demo.source`` prefix of a generated demonstration (``synthetic:reach``)."""
@@ -50,23 +50,29 @@ class DemoConfig(FileSource):
 
     @model_validator(mode="after")
     def _gripper_needs_a_file(self) -> DemoConfig:
-        if self.gripper is not None and self.source.startswith(SYNTHETIC_PREFIX):
+        if (self.gripper is not None and isinstance(self.source, str)
+                and self.source.startswith(SYNTHETIC_PREFIX)):
             raise ValueError(f"gripper names a channel of a file; {self.source} has none")
         return self
 
     @field_validator("source")
     @classmethod
-    def _known_source(cls, source: str) -> str:
-        from prefenvs.elmap.synthetic import SYNTHETIC_DEMOS
+    def _known_source(cls, source: str | None) -> str | None:
+        return None if source is None else check_source(source)
 
-        if source.startswith(SYNTHETIC_PREFIX):
-            name = source[len(SYNTHETIC_PREFIX):]
-            if name not in SYNTHETIC_DEMOS:
-                raise ValueError(f"unknown synthetic demonstration {name!r}; choose one of "
-                                 f"{', '.join(SYNTHETIC_PREFIX + n for n in SYNTHETIC_DEMOS)}")
-        elif not source.strip():
-            raise ValueError("source must name a file or synthetic:NAME, got an empty string")
-        return source
+
+def check_source(source: str) -> str:
+    """``source`` itself if it names a file or a known ``synthetic:NAME``, else ValueError."""
+    from prefenvs.elmap.synthetic import SYNTHETIC_DEMOS
+
+    if source.startswith(SYNTHETIC_PREFIX):
+        name = source[len(SYNTHETIC_PREFIX):]
+        if name not in SYNTHETIC_DEMOS:
+            raise ValueError(f"unknown synthetic demonstration {name!r}; choose one of "
+                             f"{', '.join(SYNTHETIC_PREFIX + n for n in SYNTHETIC_DEMOS)}")
+    elif not source.strip():
+        raise ValueError("source must name a file or synthetic:NAME, got an empty string")
+    return source
 
 
 class OptimizerConfig(StrictModel):

@@ -17,12 +17,13 @@ from pathlib import Path
 from typing import Literal
 
 import numpy as np
-from pydantic import Field, field_validator
+from pydantic import Field, field_validator, model_validator
 
 from oracles.labels.recording import RecordingTeacher
 from oracles.labels.store import LabelStore
 from oracles.protocols import ChoiceTeacher
 from oracles.simulated.preference_space import PreferenceSpaceUser
+from prefenvs.elmap.front import ParetoFront, check_front
 from prefenvs.elmap.keypoints import KeyPointSet
 from prefenvs.elmap.separation import DEFAULT_MIN_POINTS, DEFAULT_MIN_SEPARATION
 from prefenvs.envs.option_selection.env import OptionSelectionEnv, action_for
@@ -149,6 +150,47 @@ class SpaceConfig(StrictModel):
                 "min_points": self.min_points}
 
 
+class TaskConfig(DemoConfig):
+    """One task of a session: a demonstration (as ``demo`` sections) and, optionally, its front."""
+
+    source: str | None = "synthetic:reach"
+    """As in :class:`~prefenvs.experiments.common.demos.DemoConfig`; ``None`` (the default
+    when ``front`` is given) takes the front file's demonstration."""
+    front: str | None = None
+    """A precomputed front of this task's demonstration, used instead of computing one: the
+    ``front.npz`` of a ``prefenvs front`` (or ``experiment: front``) run folder. Checked when
+    the config is read: its format and objectives, no NaN, and that it was built for this
+    task's demonstration (with a ``source``, the same points); it is thinned to
+    ``space.min_separation`` as a computed front is."""
+
+    @model_validator(mode="before")
+    @classmethod
+    def _front_brings_its_demonstration(cls, data):
+        if isinstance(data, dict) and data.get("front") is not None and "source" not in data:
+            data = {**data, "source": None}
+        return data
+
+    @model_validator(mode="after")
+    def _front_matches(self) -> TaskConfig:
+        if self.source is None and self.front is None:
+            raise ValueError("source must name a demonstration when no front file is given")
+        if self.front is not None:
+            front = ParetoFront.load(self.front)  # format, objectives, NaN: naming the file
+            if self.source is not None:
+                try:
+                    check_front(front, load_demo_source(self))
+                except ValueError as err:
+                    raise ValueError(f"front {self.front} does not belong to source "
+                                     f"{self.source} (n={self.n}): {err}") from None
+        return self
+
+    def load(self) -> tuple[np.ndarray, ParetoFront | None]:
+        """The task's demonstration (n, d) and its precomputed front (None: none given)."""
+        front = None if self.front is None else ParetoFront.load(self.front)
+        demo = front.demo if self.source is None else load_demo_source(self)
+        return demo, front
+
+
 class OptionSessionConfig(StrictModel):
     """The main job: a simulated user (or a person) teaches two tasks with each presenter."""
 
@@ -160,8 +202,10 @@ class OptionSessionConfig(StrictModel):
     labeller: str = ""
     """A person's labeller id: with ``web`` the printed URL carries it (``&labeller=``; ""
     lets the page ask), with ``terminal`` it is recorded (""  means ``terminal``)."""
-    tasks: list[DemoConfig] = [DemoConfig(source="synthetic:reach"),
-                               DemoConfig(source="synthetic:press")]
+    tasks: list[TaskConfig] = [TaskConfig(source="synthetic:reach"),
+                               TaskConfig(source="synthetic:press")]
+    """The tasks in order, the estimate carried over; each a demonstration and optionally
+    its precomputed ``front`` file."""
     presenters: list[PresenterName] = ["paper", "infogain"]
     executions: int = Field(5, ge=1, le=100)
     user: UserConfig = UserConfig()
@@ -192,7 +236,11 @@ def run_option_sessions(config: OptionSessionConfig, out_dir: Path, verbose: int
     from prefenvs.experiments.option_study.figures import plot_session
 
     out = start_run_folder(out_dir, config)
-    demos = [load_demo_source(task) for task in config.tasks]
+    demos, fronts = zip(*[task.load() for task in config.tasks], strict=True)
+    # each task's front once for every presenter: from its file, else computed here
+    probe = OptionSelectionEnv(demos[0], front_kwargs=front_kwargs(config.front),
+                               **config.space.env_kwargs())
+    fronts = [probe.raw_front(d) if f is None else f for d, f in zip(demos, fronts, strict=True)]
     rows, figures = [], []
     with LabelStore(out / "labels.sqlite") as store:
         page = (person_teacher("web", store, labeller=config.labeller)
@@ -201,7 +249,7 @@ def run_option_sessions(config: OptionSessionConfig, out_dir: Path, verbose: int
                    disable=verbose < 1 or config.teacher != "simulated")
         for presenter in config.presenters:
             env = OptionSelectionEnv(demos[0], presenter=presenter,
-                                     executions=config.executions,
+                                     executions=config.executions, front=fronts[0],
                                      front_kwargs=front_kwargs(config.front),
                                      **config.space.env_kwargs())
             user: PreferenceSpaceUser | None = None
@@ -221,7 +269,8 @@ def run_option_sessions(config: OptionSessionConfig, out_dir: Path, verbose: int
                     user.new_task()
                 records = run_session(
                     env, teacher, seed=config.seed if t == 0 else None,
-                    options={"demonstration": demo, "task": task.source, "forget": t == 0})
+                    options={"demonstration": demo, "front": fronts[t],
+                             "task": task.source or task.front, "forget": t == 0})
                 front = env.unwrapped.front
                 truth = None if user is None else user.preference
                 for r in records:
@@ -233,9 +282,9 @@ def run_option_sessions(config: OptionSessionConfig, out_dir: Path, verbose: int
                                  **({} if truth is None else
                                     {f"truth_{k}": float(v) for k, v in
                                      zip("xyz", truth, strict=True)})})
-                figures.append(plot_session(front, records, truth,
-                                            out / f"session_{presenter}_{t}.png",
-                                            title=f"{presenter} presenter, task {task.source}"))
+                figures.append(plot_session(
+                    front, records, truth, out / f"session_{presenter}_{t}.png",
+                    title=f"{presenter} presenter, task {task.source or task.front}"))
                 bar.update()
         bar.close()
         if page is not None:
