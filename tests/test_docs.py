@@ -69,3 +69,41 @@ def test_the_install_docs_give_the_cpu_torch_index_that_make_reads():
         text = (ROOT / doc).read_text()
         assert "TORCH_INDEX_URL=https://download.pytorch.org/whl/cpu" in text, doc
         assert "the CPU wheel on Linux" not in text, doc  # PyPI's Linux torch is the CUDA build
+
+
+MYST_ROLE = re.compile(r"\{(?:py:)?[a-z]+\}`[^`]*`")
+EVAL_RST = re.compile(r"^```\{eval-rst\}", re.M)
+REFERENCE_PAGES = {"api.md": "the autodoc directives of the Python API page",
+                   "cli.md": "the argparse directive that generates the command reference"}
+"""The pages whose ``eval-rst`` blocks stay (GitHub shows them as text; Sphinx needs them)."""
+
+
+def _written_pages() -> list[Path]:
+    skip = {"_build", "_generated"}
+    return [ROOT / "README.md", ROOT / "CONTRIBUTING.md",
+            *(p for p in sorted((ROOT / "docs").rglob("*.md"))
+              if not skip & set(p.relative_to(ROOT / "docs").parts))]
+
+
+def test_the_docs_read_on_github_without_myst_roles():
+    """Links are Markdown links and names code spans, so GitHub shows them as Sphinx does.
+
+    A ``{doc}`page``` role or a ``{py:class}`X``` role shows on GitHub as raw text; only the
+    API page may use them.
+    """
+    roles = {p.relative_to(ROOT).as_posix(): MYST_ROLE.findall(p.read_text())
+             for p in _written_pages() if p.name != "api.md"}
+    roles = {page: found for page, found in roles.items() if found}
+    assert not roles, ("MyST roles show as raw text on GitHub; write [text](page.md) for "
+                       f"{{doc}} and a `code span` for {{py:...}}: {roles}")
+    blocks = {p.relative_to(ROOT).as_posix(): len(EVAL_RST.findall(p.read_text()))
+              for p in _written_pages() if p.name not in REFERENCE_PAGES}
+    blocks = {page: n for page, n in blocks.items() if n}
+    assert not blocks, ("eval-rst blocks show as raw text on GitHub; move autodoc directives "
+                        f"to docs/api.md and link there: {blocks}")
+
+
+def test_the_role_check_finds_a_planted_role():
+    assert MYST_ROLE.findall("see {doc}`teachers` and {py:class}`~oracles.Choice`.") == [
+        "{doc}`teachers`", "{py:class}`~oracles.Choice`"]
+    assert not MYST_ROLE.findall("see [Teachers](teachers.md) and `Choice`; ```{eval-rst}")
