@@ -37,6 +37,16 @@ class FeedbackRecord:
     def __post_init__(self) -> None:
         check_record(self)
 
+    def __str__(self) -> str:
+        """The record in words: ``"speed: B, liked, low"`` (``", at the end"`` with ``when``).
+
+        ``print(*parse_feedback(text, features), sep="; ")`` prints a whole answer so.
+        """
+        where = {None: "", "start": ", at the start", "middle": ", in the middle",
+                 "end": ", at the end"}[self.when]
+        return (f"{self.feature}: {'AB'[self.alternative]}, "
+                f"{'liked' if self.sentiment > 0 else 'disliked'}, {self.value}{where}")
+
 
 def check_record(record: FeedbackRecord) -> None:
     """Raise ValueError naming the field unless ``record``'s fields are in range."""
