@@ -107,3 +107,16 @@ def test_the_role_check_finds_a_planted_role():
     assert MYST_ROLE.findall("see {doc}`teachers` and {py:class}`~oracles.Choice`.") == [
         "{doc}`teachers`", "{py:class}`~oracles.Choice`"]
     assert not MYST_ROLE.findall("see [Teachers](teachers.md) and `Choice`; ```{eval-rst}")
+
+
+def test_the_time_claims_say_what_was_measured():
+    """"In seconds" and "half a minute" come with the measured time and the machine."""
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    examples = " ".join((ROOT / "docs/examples.md").read_text().split())
+    measured = re.compile(r"\d+ s on a \d+-core machine")
+    demo = readme[readme.index("`make demo` runs the main job"):][:200]
+    assert measured.search(demo), demo
+    assert "--smoke` runs each in seconds)" not in readme  # label_in_browser takes ~30 s
+    for text in (readme, examples):
+        at = text.index("label_in_browser.py --smoke")
+        assert measured.search(text[at:at + 120]), text[at:at + 120]

@@ -83,8 +83,9 @@ def min_pairwise_difference(reproductions: np.ndarray, extent: float) -> float:
     return float(d[np.triu_indices(len(d), k=1)].min())
 
 
-def farthest_point_order(reproductions: np.ndarray, extent: float,
-                         first: int = 0) -> tuple[np.ndarray, np.ndarray]:
+def farthest_point_order(reproductions: np.ndarray, extent: float, first: int = 0, *,
+                         stop_below: float | None = None,
+                         min_taken: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """Farthest-point traversal of reproductions in the visible difference.
 
     Starting at ``first``, each next point is the one farthest from all points taken so far.
@@ -95,11 +96,15 @@ def farthest_point_order(reproductions: np.ndarray, extent: float,
         reproductions: shape (M, n, d).
         extent: the demonstration's size, > 0.
         first: index of the starting point.
+        stop_below: None (default) orders all M points; a number stops the traversal at the
+            first point whose radius is below it, once ``min_taken`` points are taken (the
+            radii only decrease, so the points after it would all be below too).
+        min_taken: fewest points taken before ``stop_below`` may stop the traversal.
 
     Returns:
-        ``order`` (M,) int64 and ``radii`` (M,): ``radii[k]`` is the visible difference between
-        point ``order[k]`` and the nearest of ``order[:k]`` (``inf`` for the first); it does not
-        increase along the order.
+        ``order`` (K,) int64 and ``radii`` (K,), K = M unless ``stop_below`` stopped earlier:
+        ``radii[k]`` is the visible difference between point ``order[k]`` and the nearest of
+        ``order[:k]`` (``inf`` for the first); it does not increase along the order.
     """
     y = np.asarray(reproductions, dtype=np.float64)
     m = len(y)
@@ -112,6 +117,8 @@ def farthest_point_order(reproductions: np.ndarray, extent: float,
     nxt = first
     for k in range(m):
         order[k], radii[k] = nxt, nearest[nxt]
+        if stop_below is not None and radii[k] < stop_below and k + 1 >= min_taken:
+            return order[:k + 1], radii[:k + 1]
         taken[nxt] = True
         nearest = np.minimum(nearest, visible_difference(y, y[nxt], extent))
         nearest[taken] = -np.inf
@@ -145,9 +152,11 @@ def thin_front(front, min_separation: float = DEFAULT_MIN_SEPARATION,
     extent = demo_extent(front.demo)
     reproductions = front.reproductions()
     first = int(np.argmin(front.objectives[:, 0]))
-    order, radii = farthest_point_order(reproductions, extent, first)
-    count = int(np.sum(radii >= min_separation))
     wanted = min(int(min_points), len(front))
+    # only the points down to the floor (and at least `wanted`) are needed: the rest is dropped
+    order, radii = farthest_point_order(reproductions, extent, first,
+                                        stop_below=min_separation, min_taken=wanted)
+    count = int(np.sum(radii >= min_separation))
     if count < wanted:
         warnings.warn(
             f"only {count} front points differ pairwise by min_separation={min_separation:g} of "

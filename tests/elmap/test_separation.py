@@ -47,6 +47,20 @@ def test_farthest_point_prefixes_are_separated_by_their_radius(rng):
         assert d[np.ix_(rest, sub)].min(axis=1).max() == pytest.approx(radii[k])
 
 
+def test_a_stopped_traversal_is_a_prefix_of_the_whole_one(rng):
+    """thin_front stops at its floor; what it keeps is what the whole traversal gives."""
+    y = rng.normal(size=(40, 8, 2))
+    order, radii = farthest_point_order(y, 1.0, first=5)
+    floor = float(radii[12])
+    short, short_radii = farthest_point_order(y, 1.0, first=5, stop_below=floor * 1.001,
+                                              min_taken=3)
+    assert len(short) == 13 and short_radii[-1] < floor * 1.001 <= short_radii[-2]
+    np.testing.assert_array_equal(short, order[:13])
+    np.testing.assert_array_equal(short_radii, radii[:13])
+    few, _ = farthest_point_order(y, 1.0, first=5, stop_below=np.inf, min_taken=20)
+    np.testing.assert_array_equal(few, order[:20])  # min_taken wins over the floor
+
+
 def test_thinned_front_keeps_min_sse_and_the_floor(small_demo, small_front):
     # start and end only: enough freedom for 3 points 0.02 apart (the paper's key points also
     # pin the extrema of this small demo, where the floor is lowered: the next test)

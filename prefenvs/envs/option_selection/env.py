@@ -154,8 +154,8 @@ class OptionSelectionEnv(gym.Env):
         self.reward_space = spaces.Box(-1.0, 0.0, (3,), np.float32)
         self.reward_dim = 3
         self.task = task
-        self._given: list[ParetoFront] = []  # precomputed fronts, thinned on first use
-        self._thinned: dict[int, ParetoFront] = {}
+        # precomputed fronts, each with its thinned version once one was needed
+        self._given: list[list[ParetoFront | None]] = []
         given = self._given_front(front, demonstration)
         self.demo, self.gripper = self._load(
             given.demo if given is not None and demonstration is None else demonstration, gripper)
@@ -206,9 +206,9 @@ class OptionSelectionEnv(gym.Env):
                              f"{type(front).__name__}")
         if len(front) < OPTIONS_PER_SCREEN:
             raise ValueError(f"front has {len(front)} points; at least 3 are needed for a screen")
-        self._given = [f for f in self._given if not np.array_equal(f.demo, front.demo)]
-        self._given.append(front)
-        self._thinned = {}
+        if not any(entry[0] is front for entry in self._given):
+            self._given = [e for e in self._given if not np.array_equal(e[0].demo, front.demo)]
+            self._given.append([front, None])
         return front
 
     def raw_front(self, demo: np.ndarray, gripper: np.ndarray | None = None) -> ParetoFront:
@@ -219,8 +219,7 @@ class OptionSelectionEnv(gym.Env):
             gripper: its gripper signal, shape (n,), or None.
 
         Returns:
-            The front; pass it as ``front`` to other envs (the presenters of one study) to
-            compute it once.
+            The front, unthinned (:meth:`front_for` thins it).
         """
         demo = validate_demonstration(demo)
         events = np.zeros(0, np.int64) if gripper is None else gripper_events(gripper)
@@ -230,14 +229,25 @@ class OptionSelectionEnv(gym.Env):
         return pareto_front(demo, key_points=keys, gripper_key_points=events,
                             **self.front_kwargs)
 
-    def _front_for(self, demo: np.ndarray) -> ParetoFront:
-        for i, given in enumerate(self._given):
+    def front_for(self, demo: np.ndarray) -> ParetoFront:
+        """The front this env lets a user choose in for ``demo``, thinned to ``min_separation``.
+
+        A precomputed front of ``demo`` (``front``) if there is one, else computed (and cached).
+        Pass it as ``front`` to other envs of the same settings (the presenters of one study)
+        to compute and thin it once.
+        """
+        for entry in self._given:
+            given = entry[0]
+            assert given is not None
             if given.demo.shape == demo.shape and np.array_equal(given.demo, demo):
-                if given.min_separation >= self.min_separation:
-                    return given  # thinned already, as far as this env asks
-                if i not in self._thinned:
-                    self._thinned[i] = thin_front(given, self.min_separation, self.min_points)
-                return self._thinned[i]
+                if given.min_separation >= self.min_separation or (
+                        given.min_separation > 0 and len(given) <= self.min_points):
+                    # thinned already: to this floor, or to the fewest points thinning keeps
+                    # (thinning it again would keep every point)
+                    return given
+                if entry[1] is None:
+                    entry[1] = thin_front(given, self.min_separation, self.min_points)
+                return entry[1]
         events = np.zeros(0, np.int64) if self.gripper is None else gripper_events(self.gripper)
         h = hashlib.sha256(np.ascontiguousarray(demo).tobytes())
         h.update(repr((demo.shape, sorted(self.front_kwargs.items()), self.key_points,
@@ -302,7 +312,7 @@ class OptionSelectionEnv(gym.Env):
         self.task = str(options.get("task", self.task))
         if options.get("forget", seed is not None):
             self.presenter.forget(np.random.default_rng(self.np_random.integers(2**63)))
-        self.front = self._front_for(self.demo)
+        self.front = self.front_for(self.demo)
         self.targets = self._task_targets(options)
         self._preference = self.front.preference
         self.presenter.new_task(self._preference)

@@ -236,11 +236,14 @@ def run_option_sessions(config: OptionSessionConfig, out_dir: Path, verbose: int
     from prefenvs.experiments.option_study.figures import plot_session
 
     out = start_run_folder(out_dir, config)
-    demos, fronts = zip(*[task.load() for task in config.tasks], strict=True)
-    # each task's front once for every presenter: from its file, else computed here
-    probe = OptionSelectionEnv(demos[0], front_kwargs=front_kwargs(config.front),
-                               **config.space.env_kwargs())
-    fronts = [probe.raw_front(d) if f is None else f for d, f in zip(demos, fronts, strict=True)]
+    # each task's front (from its file, else computed) thinned once, for every presenter
+    demos, fronts = [], []
+    for task in config.tasks:
+        demo, front = task.load()
+        probe = OptionSelectionEnv(demo, front=front, front_kwargs=front_kwargs(config.front),
+                                   **config.space.env_kwargs())
+        demos.append(demo)
+        fronts.append(probe.front_for(demo))
     rows, figures = [], []
     with LabelStore(out / "labels.sqlite") as store:
         page = (person_teacher("web", store, labeller=config.labeller)

@@ -94,3 +94,24 @@ def test_a_broken_front_file_is_refused_naming_it(tmp_path, front_file):
         OptionSessionConfig.model_validate({"tasks": [{"front": str(other)}]})
     with pytest.raises(ValueError, match="front must be a ParetoFront"):
         OptionSelectionEnv(front=np.zeros((3, 5)))
+
+
+def test_the_main_job_computes_and_thins_each_task_s_front_once(tmp_path, monkeypatch):
+    """Both presenters choose in the same fronts: computed and thinned once per task."""
+    import prefenvs.envs.option_selection.env as env_module
+
+    calls = {"pareto_front": 0, "thin_front": 0}
+
+    def counted(name):
+        real = getattr(env_module, name)
+
+        def wrapper(*args, **kwargs):
+            calls[name] += 1
+            return real(*args, **kwargs)
+        return wrapper
+
+    for name in calls:
+        monkeypatch.setattr(env_module, name, counted(name))
+    rows = _sessions(tmp_path, "twice", [REACH, {"source": "synthetic:push", "n": 50}])
+    assert {r["presenter"] for r in rows} == {"paper", "infogain"}
+    assert calls == {"pareto_front": 2, "thin_front": 2}
