@@ -6,7 +6,9 @@ or an out-of-range value is an error, raised on load, that names the file and th
 (``optimizer.pop_size``). A file must be UTF-8 and at most :data:`MAX_CONFIG_BYTES`; its
 YAML may expand (aliases included) to at most :data:`MAX_CONFIG_NODES` values, nest at most
 :data:`MAX_CONFIG_DEPTH` deep, give each key of a mapping once and hold integers of at most
-:data:`MAX_INT_DIGITS` digits; ``--set`` values are held to the same bounds. A config and a
+:data:`MAX_INT_DIGITS` decimal digits, in whatever form they are written (``0x`` hex, ``0b``
+binary, octal, base 60, with ``_``: bounded by their length before they are converted);
+``--set`` values are held to the same bounds. A config and a
 Python call are interchangeable: the models' fields are the keyword arguments of the library
 functions.
 """
@@ -14,6 +16,7 @@ functions.
 from __future__ import annotations
 
 import copy
+import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Annotated, Any, TypeVar
@@ -280,12 +283,63 @@ class _ConfigLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
     def construct_yaml_int(self, node: yaml.ScalarNode) -> int:
-        digits = sum(ch.isdigit() for ch in node.value)
-        if digits > MAX_INT_DIGITS:
+        bits = _int_bits(node.value)
+        if bits > _MAX_INT_BITS:
+            digits = sum(ch.isdigit() for ch in node.value)
             raise yaml.constructor.ConstructorError(
-                None, None, f"an integer of {digits} digits (at most {MAX_INT_DIGITS} are read)",
-                node.start_mark)
-        return super().construct_yaml_int(node)
+                None, None, f"an integer of {_digits_text(node.value, digits, bits)} (at most "
+                f"{MAX_INT_DIGITS} decimal digits are read)", node.start_mark)
+        value = super().construct_yaml_int(node)
+        if len(str(abs(value))) > MAX_INT_DIGITS:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"an integer of {len(str(abs(value)))} decimal digits, written "
+                f"{node.value[:12]}... (at most {MAX_INT_DIGITS} are read)", node.start_mark)
+        return value
+
+
+_MAX_INT_BITS = math.ceil(MAX_INT_DIGITS * math.log2(10))
+"""Bits of the largest integer of :data:`MAX_INT_DIGITS` decimal digits (333)."""
+
+
+def _int_bits(text: str) -> int:
+    """An upper bound on the bits of the YAML 1.1 integer ``text``, without converting it.
+
+    Every form PyYAML reads: decimal, ``0x`` hex, ``0b`` binary, ``0``-prefixed octal (and
+    ``0o``), base-60 ``1:30:00``, each with ``_`` separators and a sign.
+    """
+    body = text.replace("_", "").lstrip("+-").lower()
+    for prefix, base, per in (("0x", 16, 4), ("0b", 2, 1), ("0o", 8, 3)):
+        if body.startswith(prefix):
+            return _power_of_two_bits(body[2:], base, per)
+    if ":" in body:
+        return 6 * len(body.split(":")) + 4 * len(body.split(":")[0])
+    if body.startswith("0"):
+        return _power_of_two_bits(body[1:], 8, 3)
+    return math.ceil(len(body) * math.log2(10))
+
+
+def _power_of_two_bits(digits: str, base: int, per: int) -> int:
+    """Bits of a number written in ``digits`` of ``base`` = 2**``per`` (exact, unconverted)."""
+    digits = digits.lstrip("0")
+    if not digits:
+        return 0
+    try:
+        first = int(digits[0], base).bit_length()
+    except ValueError:
+        first = per  # not a digit of the base: PyYAML refuses it after this check
+    return per * (len(digits) - 1) + first
+
+
+def _digits_text(text: str, digits: int, bits: int) -> str:
+    """How long an integer literal is, in the words of its form."""
+    body = text.replace("_", "").lstrip("+-").lower()
+    about = f"(about {math.ceil(bits / math.log2(10))} decimal digits)"
+    for prefix, name in (("0x", "hex"), ("0b", "binary"), ("0o", "octal")):
+        if body.startswith(prefix):
+            return f"{len(body) - 2} {name} digits {about}"
+    if body.startswith("0") and len(body) > 1 and ":" not in body:
+        return f"{len(body) - 1} octal digits {about}"
+    return f"{digits} digits"
 
 
 _ConfigLoader.add_constructor("tag:yaml.org,2002:int", _ConfigLoader.construct_yaml_int)
@@ -334,11 +388,20 @@ def resolve_relative_paths(config: ModelT, base: Path) -> ModelT:
     return config
 
 
+def config_yaml(config: BaseModel) -> str:
+    """A (resolved) config as YAML that :func:`load_config` reads back unchanged."""
+    return yaml.safe_dump(config.model_dump(mode="json"), sort_keys=False)
+
+
 def dump_config(config: BaseModel, path: str | Path) -> Path:
-    """Write a (resolved) config as YAML that :func:`load_config` reads back unchanged."""
+    """Write :func:`config_yaml` into ``path``.
+
+    A run folder's ``config.yaml`` is written by
+    :func:`prefenvs.experiments.runs.start_run_folder` instead, following no link.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(yaml.safe_dump(config.model_dump(mode="json"), sort_keys=False))
+    path.write_text(config_yaml(config))
     return path
 
 

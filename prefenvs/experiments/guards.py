@@ -1,6 +1,6 @@
 """What the experiment runners check so that a number they report means what it says.
 
-Two guards, shared by the runners (``feedback_kinds``, ``pebble`` and its PrefPPO learner):
+Three guards, shared by the runners (``feedback_kinds``, ``pebble`` and its PrefPPO learner):
 
 - **The normalizer must beat random** (:class:`Normalizer`). A normalized return
   (R - R_random) / (R_ref - R_random) is only a fraction of the way from random to the
@@ -11,6 +11,9 @@ Two guards, shared by the runners (``feedback_kinds``, ``pebble`` and its PrefPP
   A budget of queries is asked in rounds that a learner holds at fixed env steps; when the
   run's steps hold fewer rounds than the budget needs, fewer queries are asked than the
   config says, which the config's loading warns about.
+- **Memory-sized settings must fit** (:func:`check_memory`): a replay buffer or network too
+  large for the machine is refused when the config loads, naming the setting and the bytes,
+  instead of failing in NumPy or torch.
 """
 
 from __future__ import annotations
@@ -22,8 +25,8 @@ from typing import Any
 
 from oracles.errors import FeedbackBudgetWarning
 
-__all__ = ["NORMALIZER_MARGIN", "Normalizer", "RoundSchedule", "short_budget",
-           "warn_short_budget"]
+__all__ = ["MEMORY_MARGIN", "NORMALIZER_MARGIN", "Normalizer", "RoundSchedule",
+           "check_memory", "mlp_parameters", "short_budget", "warn_short_budget"]
 
 NORMALIZER_MARGIN = 0.1
 """Least (R_ref - R_random) / max(|R_ref|, |R_random|) a normalizer must reach (10 %).
@@ -212,3 +215,48 @@ def warn_short_budget(what: str, budget: int, reward_batch: int, total_timesteps
     if message is not None:
         warnings.warn(message, FeedbackBudgetWarning, stacklevel=3)
     return message is not None
+
+
+MEMORY_MARGIN = 0.9
+"""Largest share of the available memory a setting's estimate may take (90 %); the rest is
+left to Python, torch and the env."""
+FLOAT_BYTES = 4
+"""Bytes of one float32, the dtype of SB3's buffers and networks."""
+TRANSITION_FLOATS = 6
+"""Floats per replay transition at the least (one-value observation, next observation and
+action; reward, done, timeout): SB3's ``ReplayBuffer`` keeps each per entry."""
+
+
+def mlp_parameters(widths: list[int], inputs: int = 1, outputs: int = 1) -> int:
+    """Weights and biases of an MLP ``inputs -> widths... -> outputs``."""
+    sizes = [inputs, *widths, outputs]
+    return sum((a + 1) * b for a, b in zip(sizes, sizes[1:], strict=False))
+
+
+def check_memory(setting: str, value: Any, need: float, how: str,
+                 available: int | None = None) -> None:
+    """Raise ValueError if a setting's memory estimate exceeds the memory there is.
+
+    The estimates are lower bounds (an env's observations only add to them), so a refused
+    setting cannot run; the check is the one ``optimizer.pop_size`` gets
+    (:func:`prefenvs.elmap.budget.check_front_memory`), with :data:`MEMORY_MARGIN`.
+
+    Args:
+        setting: the dotted key, for the message (``sac.buffer_size``).
+        value: its value.
+        need: the estimate [bytes].
+        how: how the estimate is made, for the message.
+        available: memory to compare with [bytes]; None:
+            :func:`prefenvs.elmap.budget.available_memory_bytes` (Linux's ``MemAvailable``).
+
+    Raises:
+        ValueError: ``need`` > :data:`MEMORY_MARGIN` x ``available``.
+    """
+    from prefenvs.elmap.budget import available_memory_bytes
+
+    have = available_memory_bytes() if available is None else available
+    if have is not None and need > MEMORY_MARGIN * have:
+        raise ValueError(
+            f"{setting}={value} needs at least {need:,.0f} bytes ({need / 2**30:,.1f} GiB: "
+            f"{how}), more than {MEMORY_MARGIN:.0%} of the {have:,} bytes "
+            f"({have / 2**30:,.1f} GiB) of memory available; use a smaller {setting}")

@@ -4,6 +4,7 @@ ConfigError that names the problem (never a traceback, never a huge expansion)."
 
 from __future__ import annotations
 
+import re
 import time
 
 import numpy as np
@@ -114,3 +115,68 @@ def test_pareto_front_counts_the_demonstration_too(monkeypatch):
     demo = np.cumsum(np.ones((5000, 2)), axis=0)
     with pytest.raises(ValueError, match="pop_size 1000 needs about 0.8 GiB"):
         pareto_front(demo, n_evals=1000, pop_size=1000)
+
+
+@pytest.mark.parametrize("literal, message", [
+    ("0x" + "f" * 200, "an integer of 200 hex digits"),
+    ("0x" + "f" * 2000, "an integer of 2000 hex digits"),  # was an OverflowError traceback
+    ("0b" + "1" * 400, "an integer of 400 binary digits"),
+    ("0" + "7" * 200, "an integer of 200 octal digits"),  # YAML 1.1 octal
+    ("1_" * 100 + "1", "an integer of 101 digits"),
+    ("-0x1" + "f" * 83, r"an integer of 101 decimal digits"),  # 333 bits: checked once read
+])
+def test_every_integer_form_is_bounded_by_its_decimal_digits(tmp_path, capsys, literal,
+                                                              message):
+    path = tmp_path / "c.yaml"
+    path.write_text(f"experiment: front\noptimizer:\n  seed: {literal}\n")
+    with pytest.raises(ConfigError, match=message):
+        load_config(path)
+    path.write_text("experiment: front\n")
+    assert main(["run", str(path), "--out", str(tmp_path / "r"), "--set",
+                 f"optimizer.seed={literal}"]) == 2
+    err = capsys.readouterr().err
+    assert re.search(message, err) and "Traceback" not in err and "OverflowError" not in err
+    assert not (tmp_path / "r").exists()
+
+
+def test_integers_within_the_bound_still_read_in_every_form():
+    from prefenvs.experiments.config import parse_yaml
+
+    text = "[0x10, 0b101, 017, 1_000, 190:20:30, " + "9" * 100 + ", 0x" + "f" * 83 + "]"
+    assert parse_yaml(text, "s") == [16, 5, 15, 1000, 685230, int("9" * 100),
+                                      int("f" * 83, 16)]
+
+
+@pytest.mark.parametrize("setting, value, message", [
+    ("sac.buffer_size", "100000000000", r"sac\.buffer_size=100000000000 needs at least "
+                                        r"2,400,000,000,000 bytes"),
+    ("sac.net_arch", "[100000000,100000000]", r"sac\.net_arch=\[100000000, 100000000\] needs "
+                                              r"at least 560,000,022,400,000,064 bytes"),
+    ("ppo.net_arch", "[100000000,100000000]", r"ppo\.net_arch=.* needs at least"),
+    ("ppo.segment_buffer_size", "100000000000", r"ppo\.segment_buffer_size=.* needs at least"),
+    ("pebble.reward_hidden", "[100000000,100000000]", r"pebble\.reward_hidden=.* needs at"),
+])
+def test_memory_sized_settings_are_refused_up_front_naming_the_bytes(tmp_path, capsys,
+                                                                     monkeypatch, setting,
+                                                                     value, message):
+    monkeypatch.setattr(budget, "available_memory_bytes", lambda: 64 * 2**30)
+    path = tmp_path / "p.yaml"
+    path.write_text("experiment: pebble\nenv_id: Pendulum-v1\ntotal_timesteps: 10\n")
+    assert main(["run", str(path), "--out", str(tmp_path / "r"), "--set",
+                 f"{setting}={value}", "-q"]) == 2
+    err = capsys.readouterr().err
+    assert re.search(message, err), err
+    assert "more than 90% of the 68,719,476,736 bytes (64.0 GiB)" in err
+    assert "Traceback" not in err and not (tmp_path / "r").exists()
+
+
+def test_settings_that_fit_pass_the_memory_check(monkeypatch):
+    from prefenvs.experiments.common.settings import SacSettings
+    from prefenvs.experiments.guards import check_memory, mlp_parameters
+
+    assert mlp_parameters([8, 4]) == (1 + 1) * 8 + (8 + 1) * 4 + (4 + 1) * 1
+    monkeypatch.setattr(budget, "available_memory_bytes", lambda: 2**30)
+    assert SacSettings(buffer_size=1_000_000).buffer_size == 1_000_000  # 24 MB of 1 GiB
+    check_memory("x", 1, 0.9 * 2**30, "all of it")  # at the margin: allowed
+    with pytest.raises(ValueError, match="x=1 needs at least"):
+        check_memory("x", 1, 0.9 * 2**30 + 1, "one byte more")

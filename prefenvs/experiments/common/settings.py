@@ -15,6 +15,12 @@ from pydantic import Field, model_validator
 from agents.common.query_selection import QUERY_SELECTORS
 from oracles.simulated.scripted import PRESETS
 from prefenvs.experiments.config import StrictModel
+from prefenvs.experiments.guards import (
+    FLOAT_BYTES,
+    TRANSITION_FLOATS,
+    check_memory,
+    mlp_parameters,
+)
 
 __all__ = ["PebbleSettings", "PpoSettings", "Precision", "Preset", "SacSettings",
            "ScriptedTeacherConfig", "Selector"]
@@ -93,6 +99,11 @@ class PebbleSettings(StrictModel):
             raise ValueError(
                 f"max_feedback ({self.max_feedback}) must be >= reward_batch ({self.reward_batch})"
             )
+        params = self.reward_members * mlp_parameters(self.reward_hidden)
+        check_memory("pebble.reward_hidden", self.reward_hidden,
+                     4 * FLOAT_BYTES * params, f"{FLOAT_BYTES} bytes x 4 (weights, gradients, "
+                     f"Adam's two moments) x {params:,} parameters of {self.reward_members} "
+                     "members")
         return self
 
 
@@ -128,6 +139,18 @@ class SacSettings(StrictModel):
     """Torch device of the policy, the critics and the reward models (SB3's ``device``):
     ``auto`` (CUDA when torch sees a GPU, else the CPU), ``cpu``, ``cuda``, ``cuda:N``."""
 
+    @model_validator(mode="after")
+    def _check_memory(self) -> SacSettings:
+        """Refuse a replay buffer or networks beyond the memory (``guards.check_memory``)."""
+        check_memory("sac.buffer_size", self.buffer_size,
+                     FLOAT_BYTES * TRANSITION_FLOATS * self.buffer_size,
+                     f"{FLOAT_BYTES * TRANSITION_FLOATS} bytes per transition at the least")
+        params = mlp_parameters(self.net_arch)
+        check_memory("sac.net_arch", self.net_arch, 14 * FLOAT_BYTES * params,
+                     f"{FLOAT_BYTES} bytes x 14 x {params:,} parameters: actor and two critics "
+                     "with gradients and Adam's two moments, two target critics")
+        return self
+
 
 class PpoSettings(StrictModel):
     """The PPO underneath PrefPPO (``learner: prefppo``).
@@ -154,3 +177,17 @@ class PpoSettings(StrictModel):
     """PPO epochs per update during pre-training (B-Pref's ``--unsuper-n-epochs``)."""
     segment_buffer_size: int = Field(100_000, ge=1)
     """Transitions PrefPPO keeps to cut segments from."""
+
+    @model_validator(mode="after")
+    def _check_memory(self) -> PpoSettings:
+        """Refuse buffers or networks beyond the memory (``guards.check_memory``)."""
+        check_memory("ppo.segment_buffer_size", self.segment_buffer_size,
+                     FLOAT_BYTES * TRANSITION_FLOATS * self.segment_buffer_size,
+                     f"{FLOAT_BYTES * TRANSITION_FLOATS} bytes per transition at the least")
+        check_memory("ppo.n_steps", self.n_steps, 8 * FLOAT_BYTES * self.n_steps * self.n_envs,
+                     f"{8 * FLOAT_BYTES} bytes per step and env of the rollout buffer")
+        params = 2 * mlp_parameters(self.net_arch)
+        check_memory("ppo.net_arch", self.net_arch, 4 * FLOAT_BYTES * params,
+                     f"{FLOAT_BYTES} bytes x 4 (weights, gradients, Adam's two moments) x "
+                     f"{params:,} parameters of the policy and value networks")
+        return self
