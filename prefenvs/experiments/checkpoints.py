@@ -8,6 +8,8 @@ evaluation rows so far). It is written between two env steps (at the start of SB
 rollout, after the gradient steps of the last one), so that nothing of a step is half in it.
 ``latest`` names the newest complete one; it is replaced atomically (``os.replace``) only
 after that folder is written, so a crash while saving leaves the previous checkpoint in force.
+Every file is written through :mod:`prefenvs.experiments.runs` (``open_output``), so a link
+planted in the run folder while it learns is never written through.
 ``done.json`` marks a run that finished, with its result.
 
 The answers a teacher gave after the last checkpoint (or before the first) are not lost: they
@@ -21,15 +23,20 @@ skipped or cut short, and the run ends as an uninterrupted one ends
 from __future__ import annotations
 
 import json
-import os
 import pickle
-import shutil
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from prefenvs.experiments import random_state
+from prefenvs.experiments.runs import (
+    make_folder,
+    open_output,
+    remove_tree,
+    rename_within,
+    write_text,
+)
 
 __all__ = ["LearningCheckpoint", "checkpoint_callback", "reached_step", "start_or_resume",
            "step_checkpoint_callback"]
@@ -79,25 +86,23 @@ class LearningCheckpoint:
             The new checkpoint folder; older ones are removed once it is in force.
         """
         name = f"ckpt-{int(model.num_timesteps):09d}"
-        target = self.folder / name
         partial = self.folder / (name + ".partial")
-        shutil.rmtree(partial, ignore_errors=True)
-        partial.mkdir(parents=True)
-        model.save(partial / "model.zip")
-        model.save_replay_buffer(partial / "buffer.pkl")
+        remove_tree(partial)  # every write follows no link (prefenvs.experiments.runs)
+        make_folder(partial)
+        with open_output(partial / "model.zip", "wb") as fh:
+            model.save(fh)
+        with open_output(partial / "buffer.pkl", "wb") as fh:
+            model.save_replay_buffer(fh)
         import cloudpickle
 
-        with (partial / "runtime.pkl").open("wb") as fh:
+        with open_output(partial / "runtime.pkl", "wb") as fh:
             cloudpickle.dump(random_state.capture(model, teacher, envs), fh)
-        (partial / "state.json").write_text(json.dumps(state))
-        shutil.rmtree(target, ignore_errors=True)
-        partial.rename(target)
-        tmp = self._pointer.with_suffix(".tmp")
-        tmp.write_text(name)
-        os.replace(tmp, self._pointer)
+        write_text(partial / "state.json", json.dumps(state))
+        target = rename_within(partial, name)
+        write_text(self._pointer, name)  # a new file replacing the old: atomic
         for old in self.folder.glob("ckpt-*"):
             if old.name != name:
-                shutil.rmtree(old, ignore_errors=True)
+                remove_tree(old)
         return target
 
     def load(self, cls: Any, env: Any, teacher: Any = None, envs: Sequence[Any] = (),
@@ -138,10 +143,7 @@ class LearningCheckpoint:
 
     def finish(self, result: dict[str, Any]) -> None:
         """Mark the run finished with its result (JSON); later re-runs return it as it is."""
-        self.folder.mkdir(parents=True, exist_ok=True)
-        tmp = self.folder / "done.tmp"
-        tmp.write_text(json.dumps(result))
-        os.replace(tmp, self.folder / "done.json")
+        write_text(self.folder / "done.json", json.dumps(result))  # atomic, follows no link
 
     def result(self) -> dict[str, Any] | None:
         """The result of a finished run, or None."""

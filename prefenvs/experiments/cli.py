@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 from oracles.errors import PrefenvsError
+from prefenvs.experiments.runs import new_run_folder
 
 
 def _add_optimizer_flags(p: argparse.ArgumentParser) -> None:
@@ -247,9 +249,11 @@ def _run_front(config, args: argparse.Namespace) -> int:
 
     config = _apply_optimizer_flags(config, args)
     verbose = 0 if args.quiet else args.verbose
-    result = run_front_experiment(config, args.out, verbose=verbose)
+    with new_run_folder(args.out) as out:  # once the config is valid
+        result = run_front_experiment(config, out, verbose=verbose)
     if verbose:
         print(f"wrote {', '.join(f.name for f in result.files)}")
+        print(f"run folder: {result.out_dir}")
     return 0
 
 
@@ -274,10 +278,45 @@ def _run_demo(args: argparse.Namespace) -> int:
         config = validate_config({**config.model_dump(), **people}, OptionSessionConfig,
                                  "command line")
     verbose = 0 if args.quiet else args.verbose
-    out = kind_runner(config, args.out, verbose)
+    with new_run_folder(args.out) as out:  # once the config is valid
+        out = kind_runner(config, out, verbose)
     if verbose:
         print(f"run folder: {out}")
     return 0
+
+
+@contextlib.contextmanager
+def _warnings_said_twice(command: str) -> Iterator[None]:
+    """Print each warning as one line when it comes, and all of them again at the end.
+
+    A warning such as "too short a run to ask the budget" comes when the config loads, or
+    mid-run between progress bars; so it is said at once (``prefenvs run: warning: ...``,
+    without Python's source line) and again after the run's output, where it is seen.
+    Warnings of pool workers are theirs to print.
+    """
+    import warnings
+
+    said: list[str] = []
+
+    def show(message, category, filename, lineno, file=None, line=None) -> None:
+        text = f"prefenvs {command}: warning: {message}"
+        if text not in said:
+            from tqdm.auto import tqdm
+
+            said.append(text)
+            tqdm.write(text, file=sys.stderr)  # on its own line, above a progress bar
+
+    with warnings.catch_warnings():
+        warnings.showwarning = show
+        try:
+            yield
+        finally:
+            if said:
+                print(f"prefenvs {command}: {len(said)} warning{'s' * (len(said) > 1)} "
+                      "during this run:", file=sys.stderr)
+                for text in said:
+                    print(text, file=sys.stderr)
+            sys.stderr.flush()
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -293,10 +332,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     from prefenvs.experiments.config import FrontConfig, validate_config
 
     try:
-        if args.command in ("demo", "front"):
+        if args.command in ("demo", "front"):  # checked now, created once the config is
             from prefenvs.experiments.runs import check_out_dir
 
-            args.out = check_out_dir(args.out, create=True)
+            args.out = check_out_dir(args.out)
         if args.command == "demo":
             return _run_demo(args)
         if args.command == "front":
@@ -309,10 +348,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.command == "run":
             from prefenvs.experiments.registry import run_experiment
 
-            out = run_experiment(args.config, args.out, verbose=0 if args.quiet else 1,
-                                 fresh=args.fresh, overrides=args.overrides)
+            with _warnings_said_twice(args.command):
+                out = run_experiment(args.config, args.out, verbose=0 if args.quiet else 1,
+                                     fresh=args.fresh, overrides=args.overrides)
             if not args.quiet:
-                print(f"run folder: {out}")
+                print(f"run folder: {out}")  # the one line that names it
             return 0
         if args.command in ("sweep", "report"):
             from prefenvs.experiments.sweep.cli import run_sweep_command

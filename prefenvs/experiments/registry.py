@@ -138,8 +138,10 @@ def run_experiment(path: str | Path, out_dir: str | Path, verbose: int = 1,
     :func:`prefenvs.experiments.runs.claim_run_folder`.
 
     One process at a time owns the folder: the run holds ``<out>.lock`` from before it
-    looks at the folder until it returns (:func:`prefenvs.experiments.runs.lock_run_folder`),
-    and a folder holding a symbolic link is refused.
+    looks into the folder until it returns (:func:`prefenvs.experiments.runs.lock_run_folder`),
+    and a folder holding a symbolic link is refused. Nothing is created before the config,
+    ``out_dir`` and its links are checked, and a refused run removes the (empty) folder it
+    made and its lock (:func:`prefenvs.experiments.runs.new_run_folder`).
 
     Raises:
         ConfigError: invalid config, or a resumable kind's folder holds another config's run.
@@ -148,16 +150,15 @@ def run_experiment(path: str | Path, out_dir: str | Path, verbose: int = 1,
         RunFolderBusy: another live process is running in ``out_dir``.
     """
     from prefenvs.experiments.runs import (
-        check_out_dir,
         claim_run_folder,
         lock_run_folder,
+        new_run_folder,
         refuse_links,
     )
 
     kind, config = load_experiment_config(path, overrides)
-    out = check_out_dir(out_dir, create=True)
-    with lock_run_folder(out):
-        refuse_links(out)
+    with new_run_folder(out_dir) as out, lock_run_folder(out):
+        refuse_links(out)  # again, now that it is ours
         state, aside = claim_run_folder(out, config, kind.resumable, fresh)
         if verbose and aside is not None:
             print(f"kept the earlier run in {aside}; starting over in {out}")

@@ -25,7 +25,7 @@ import numpy as np
 from oracles.errors import ConfigError
 from prefenvs.experiments.config import read_yaml, validate_config
 from prefenvs.experiments.plotting import band_note, integer_ticks
-from prefenvs.experiments.runs import pyplot, save_figure, write_csv
+from prefenvs.experiments.runs import pyplot, save_figure, write_csv, write_text
 from prefenvs.experiments.stats import (
     MIN_N,
     TEST_NAMES,
@@ -406,7 +406,7 @@ def write_report(sweep_dir: str | Path, verbose: int = 0) -> SweepReport:
     if figures:
         lines += ["## Figures", ""] + [f"![{p.stem}]({p.name})" for p in figures] + [""]
     markdown = sweep_dir / "report.md"
-    markdown.write_text("\n".join(lines))
+    write_text(markdown, "\n".join(lines))
     if verbose >= 1:
         print(f"report: {markdown}")
     return SweepReport(markdown, summaries, tests, curves, figures)

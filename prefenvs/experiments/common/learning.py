@@ -12,6 +12,8 @@ flag.
 
 from __future__ import annotations
 
+import os
+import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -122,8 +124,10 @@ def recording_teacher(teacher: Any, store: Path, session: str) -> Any:
     asks nobody a query twice.
     """
     from oracles import RecordingTeacher
+    from prefenvs.experiments.runs import check_store_path
 
-    return RecordingTeacher(teacher, store, session=session, reuse_answers=True)
+    return RecordingTeacher(teacher, check_store_path(store), session=session,
+                            reuse_answers=True)
 
 
 def learner_kwargs(feedback: dict[str, Any], sac: Any, seed: int, verbose: int
@@ -191,12 +195,31 @@ def run_logger(folder: Path, verbose: int = 0):
     """SB3 logger of a learning run: ``progress.csv`` and TensorBoard events in ``folder``.
 
     ``tensorboard --logdir RUN_DIR/logs`` (or a sweep folder) shows every run while it
-    learns; ``verbose >= 2`` also prints SB3's tables.
+    learns; ``verbose >= 2`` also prints SB3's tables. The folder and ``progress.csv`` are
+    made following no link (:mod:`prefenvs.experiments.runs`); the TensorBoard event file, a
+    new name of the time, host and pid, is opened by TensorBoard itself.
     """
-    from stable_baselines3.common.logger import configure
+    from stable_baselines3.common.logger import (
+        CSVOutputFormat,
+        HumanOutputFormat,
+        Logger,
+        TensorBoardOutputFormat,
+    )
 
-    formats = ["csv", "tensorboard"] + (["stdout"] if verbose >= 2 else [])
-    return configure(str(folder), formats)
+    from prefenvs.experiments.runs import make_folder, open_stream
+
+    class SafeCSV(CSVOutputFormat):  # SB3's, on a file opened following no link
+        def __init__(self, path: Path) -> None:
+            super().__init__(os.devnull)
+            self.file.close()
+            self.file = open_stream(path, "w+")
+
+    folder = make_folder(folder)  # follows no link below the run folder
+    formats: list[Any] = [SafeCSV(Path(folder) / "progress.csv"),
+                          TensorBoardOutputFormat(str(folder))]
+    if verbose >= 2:
+        formats.append(HumanOutputFormat(sys.stdout))
+    return Logger(folder=str(folder), output_formats=formats)
 
 
 def evaluate_with_success(model: Any, env: Any, episodes: int) -> tuple[float, float]:

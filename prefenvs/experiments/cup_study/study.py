@@ -80,6 +80,8 @@ from prefenvs.experiments.cup_study.report import (
 from prefenvs.experiments.cup_study.teachers import COLUMNS as AGREEMENT_COLUMNS
 from prefenvs.experiments.cup_study.teachers import teacher_agreement
 from prefenvs.experiments.runs import (
+    check_store_path,
+    make_folder,
     map_runs,
     start_run_folder,
     write_csv,
@@ -125,13 +127,13 @@ def _one_run(cond: dict, common: dict, seed: int, folder: str) -> dict[str, Any]
     if cond["teacher"]["name"].startswith("human"):
         params.setdefault("rng", np.random.default_rng([seed, 7]))
     inner = make_teacher(cond["teacher"]["name"], **params)
-    Path(folder).mkdir(parents=True, exist_ok=True)
+    make_folder(folder)  # follows no link
     learner_cls = LEARNERS[cond["learner"]]
     extra: dict[str, Any] = {}
     if learner_cls is PIBB:
         extra["scale"] = getattr(type(inner), "scale", (1, 5))
     times = cond.get("times") or common["times"]
-    with RecordingTeacher(inner, Path(folder) / "labels.sqlite",
+    with RecordingTeacher(inner, check_store_path(Path(folder) / "labels.sqlite"),
                           teacher_id=cond["teacher"]["name"],
                           session=f"{cond['name']}-{seed}") as teacher:
         start = cond.get("start", NEAR_MISS)
@@ -256,7 +258,7 @@ def run_cup_study(config: CupStudyConfig, out_dir: str | Path, verbose: int = 0)
              ""]
     write_summary(out / "summary.md", text)
     if verbose:
-        print(f"{config.title}: {wall:.1f} s; results in {out}")
+        print(f"{config.title}: {wall:.1f} s")
         for comp in config.compared:
             print(_pair_lines(rows, comp, config.max_rollouts)[0])
         if tests:

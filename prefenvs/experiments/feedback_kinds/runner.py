@@ -88,7 +88,14 @@ from prefenvs.experiments.feedback_kinds.report import (
 from prefenvs.experiments.guards import (
     Normalizer,
 )
-from prefenvs.experiments.runs import map_runs, start_run_folder, write_csv, write_summary
+from prefenvs.experiments.runs import (
+    check_store_path,
+    map_runs,
+    start_run_folder,
+    write_csv,
+    write_summary,
+    write_text,
+)
 from prefenvs.experiments.sequential import read_looks, record_look
 
 __all__ = ["FeedbackKindsConfig", "FeedbackTaskConfig", "KindTimes", "KINDS", "TEST_FIELDS",
@@ -179,7 +186,7 @@ def _train_one(data: dict[str, Any], task_index: int, kind: str, ladder: str, ru
     else:
         teacher = config.teacher.make(
             seed, rating_range=None if task.rating_range is None else tuple(task.rating_range))
-    store = Path(out_dir) / "labels.sqlite"
+    store = check_store_path(Path(out_dir) / "labels.sqlite")
     recorder = _people(config, task, store, name) or recording_teacher(teacher, store, name)
     settings = {**config.pebble.model_dump(), "max_feedback": answers,
                 "reward_batch": math.ceil(answers / config.rounds)}
@@ -403,7 +410,7 @@ def run_feedback_kinds(config: FeedbackKindsConfig, out_dir: str | Path, verbose
     tests = sequential_kind_tests(rows, config.bound, config.seeds, read_looks(out, LOOK_FAMILY))
     write_csv(out / "tests.csv", tests, TEST_FIELDS)
     table = feedback_table(rows, config, tests)
-    (out / "table.md").write_text(table)
+    write_text(out / "table.md", table)
     kind_figure(rows, config, out / "normalized_return.png")
     measured = measured_seconds(out / "labels.sqlite")
     lines = [
@@ -428,5 +435,5 @@ def run_feedback_kinds(config: FeedbackKindsConfig, out_dir: str | Path, verbose
         "`normalized_return.png`, `summary.md`.", ""]
     write_summary(out / "summary.md", lines)
     if verbose >= 1:
-        print(f"feedback kinds: results in {out}")
+        print("feedback kinds: done")
     return out

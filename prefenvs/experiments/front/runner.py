@@ -17,7 +17,13 @@ from prefenvs.elmap.objectives import OBJECTIVE_NAMES
 from prefenvs.elmap.solver import WEIGHT_NAMES
 from prefenvs.experiments.common.demos import load_demo_and_gripper
 from prefenvs.experiments.front.config import FrontConfig
-from prefenvs.experiments.runs import start_run_folder, write_csv, write_summary
+from prefenvs.experiments.runs import (
+    open_output,
+    start_run_folder,
+    write_csv,
+    write_summary,
+    written_aside,
+)
 
 
 @dataclass
@@ -65,7 +71,14 @@ def run_front_experiment(config: FrontConfig, out_dir: str | Path, verbose: int 
     )
     seconds = time.perf_counter() - start
     out = start_run_folder(out_dir, config)
-    files = [out / "config.yaml", front.save(out / "front.npz")]
+    with written_aside(out) as aside:  # the front and its figures are written by path
+        front.save(aside / "front.npz")
+        figures = [out / p.name for p in write_front_figures(front, aside)]
+        for i, moved in enumerate(config.generalize):
+            targets = generalization_targets(demo, front.key_points, *moved.endpoints(demo))
+            figures.append(out / plot_generalization(
+                front, targets, aside / f"generalization-{i}.png").name)
+    files = [out / "config.yaml", out / "front.npz"]
     files.append(_write_front_csv(front, out / "front.csv"))
     metrics = {
         "n_points": demo.shape[0],
@@ -78,19 +91,16 @@ def run_front_experiment(config: FrontConfig, out_dir: str | Path, verbose: int 
     }
     files.append(write_csv(out / "metrics.csv",
                            [{"metric": f"elmap/{k}", "value": v} for k, v in metrics.items()]))
-    files.extend(write_front_figures(front, out))
-    for i, moved in enumerate(config.generalize):
-        targets = generalization_targets(demo, front.key_points, *moved.endpoints(demo))
-        files.append(plot_generalization(front, targets, out / f"generalization-{i}.png"))
+    files.extend(figures)
     files.append(_write_summary(config, front, metrics, files, out / "summary.md"))
     if verbose >= 1:
-        print(f"front of {len(front)} points in {seconds:.2f} s; results in {out}")
+        print(f"front of {len(front)} points in {seconds:.2f} s")
     return FrontRun(front=front, out_dir=out, seconds=seconds, files=files)
 
 
 def _write_front_csv(front: ParetoFront, path: Path) -> Path:
     header = [*WEIGHT_NAMES, *OBJECTIVE_NAMES, *(f"pref_{n}" for n in OBJECTIVE_NAMES)]
-    with path.open("w", newline="") as fh:
+    with open_output(path, "w", newline="") as fh:
         writer = csv.writer(fh)
         writer.writerow(header)
         for row in np.hstack([front.weights, front.objectives, front.preference]):

@@ -52,6 +52,7 @@ from prefenvs.experiments.runs import (
     start_run_folder,
     write_csv,
     write_summary,
+    write_text,
 )
 from prefenvs.experiments.stats import mean_ci, with_ci
 
@@ -325,12 +326,12 @@ def run_mosaic_ablation(config: MosaicAblationConfig, out_dir: str | Path,
     write_csv(out / "metrics.csv", rows,
               ["task", "condition", "seed", "timestep", "labels", "objective", "value"])
     table = ablation_table(rows, config)
-    (out / "table.md").write_text(table)
+    write_text(out / "table.md", table)
     _write_curves(rows, config, out / "learning_curves.png")
     _write_summary(config, results, table, wall, out / "summary.md")
     if verbose >= 1:
         print(table)
-        print(f"MOSAIC ablation ({len(jobs)} runs, {wall:.0f} s): results in {out}")
+        print(f"MOSAIC ablation ({len(jobs)} runs, {wall:.0f} s): done")
     return out
 
 

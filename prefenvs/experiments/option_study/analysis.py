@@ -62,6 +62,7 @@ from prefenvs.experiments.option_study.sessions import (
 )
 from prefenvs.experiments.option_study.tables import OBJECTIVES, analysis_tables
 from prefenvs.experiments.runs import (
+    check_store_path,
     pyplot,
     save_figure,
     start_run_folder,
@@ -478,7 +479,7 @@ def run_preference_analysis(config: PreferenceAnalysisConfig, out_dir: Path,
             groups[f"recorded sessions in `{config.labels}`"] = selections_from_store(store)
     else:
         names = [pop.name for pop in config.populations]
-        with LabelStore(out / "labels.sqlite") as store:
+        with LabelStore(check_store_path(out / "labels.sqlite")) as store:
             for pop in config.populations:
                 groups[f"{pop.name}: task shift {pop.task_shift}, {pop.user_kind} p*, "
                        f"Luce {pop.temperature:g}"] = simulate_selections(config, pop, store)

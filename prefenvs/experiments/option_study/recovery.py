@@ -37,6 +37,7 @@ from prefenvs.experiments.runs import (
     start_run_folder,
     worker_count,
     write_csv,
+    write_text,
 )
 from prefenvs.experiments.stats import mean_ci, too_small, with_ci
 
@@ -191,7 +192,7 @@ def run_recovery(config: RecoveryConfig, out_dir: Path, verbose: int = 1) -> Pat
     table = recovery_table(data["results"])
     text = recovery_markdown(config, table, data["validation"], data["front_size"],
                              data["floor"])
-    (out / "summary.md").write_text(text)
+    write_text(out / "summary.md", text)
     write_csv(out / "recovery.csv", table)
     plot_recovery(data["results"], out / "recovery.png")
     if verbose:

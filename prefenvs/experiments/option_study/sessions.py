@@ -34,6 +34,7 @@ from prefenvs.experiments.common.demos import (
 )
 from prefenvs.experiments.config import Seed, StrictModel
 from prefenvs.experiments.runs import (
+    check_store_path,
     start_run_folder,
     write_csv,
     write_summary,
@@ -194,7 +195,7 @@ def run_option_sessions(config: OptionSessionConfig, out_dir: Path, verbose: int
     out = start_run_folder(out_dir, config)
     demos = [load_demo_source(task) for task in config.tasks]
     rows, figures = [], []
-    with LabelStore(out / "labels.sqlite") as store:
+    with LabelStore(check_store_path(out / "labels.sqlite")) as store:
         page = (person_teacher("web", store, labeller=config.labeller)
                 if config.teacher == "web" else None)
         bar = tqdm(total=len(config.presenters) * len(demos), desc="sessions",
@@ -245,7 +246,7 @@ def run_option_sessions(config: OptionSessionConfig, out_dir: Path, verbose: int
     write_csv(out / "sessions.csv", rows)
     _write_session_summary(config, rows, n_labels, n_labellers, figures, out / "summary.md")
     if verbose:
-        print(f"sessions done; results in {out}")
+        print("sessions done")
     return out
 
 

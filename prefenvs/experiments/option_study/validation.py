@@ -41,6 +41,7 @@ from prefenvs.experiments.common.demos import (
 )
 from prefenvs.experiments.config import Seed, StrictModel
 from prefenvs.experiments.runs import (
+    check_store_path,
     pyplot,
     save_figure,
     start_run_folder,
@@ -312,7 +313,7 @@ def run_validation_study(config: ValidationStudyConfig, out_dir: Path, verbose: 
         with LabelStore(config.labels, create=False) as store:
             groups[f"rankings recorded in `{config.labels}`"] = recorded_ranks(store)
     else:
-        with LabelStore(out / "labels.sqlite") as store:
+        with LabelStore(check_store_path(out / "labels.sqlite")) as store:
             if config.teacher == "web":
                 from prefenvs.experiments.common.people import person_teacher
 

@@ -57,6 +57,7 @@ from prefenvs.experiments.runs import (
     map_runs,
     pyplot,
     save_figure,
+    save_model,
     start_run_folder,
     write_csv,
     write_summary,
@@ -198,11 +199,11 @@ def _train_one(config_data: dict[str, Any], seed: int, out_dir: str, verbose: in
     model = run.model
     model.logger.dump(model.num_timesteps)  # last values, even when shorter than log_interval
     if recorder is None:
-        model.save(out / f"sac_seed{seed}.zip")
+        save_model(model, out / f"sac_seed{seed}.zip")
         result = {"seed": seed, "learner": "sac", "rows": run.rows, "seconds": run.seconds,
                   "feedback": 0, "labeled_feedback": 0, "reward_dtype": "true reward"}
     else:
-        model.save(out / f"model_seed{seed}.zip")
+        save_model(model, out / f"model_seed{seed}.zip")
         recorder.close()
         assert model.reward_model is not None
         result = {"seed": seed, "learner": config.learner, "rows": run.rows,
@@ -249,7 +250,7 @@ def _train_ppo(config: PebbleConfig, seed: int, out: Path, verbose: int,
         seed, verbose, config.sac.device, logger=run_logger(out / "logs" / f"ppo-seed{seed}",
                                                             verbose),
         callback=_evaluation_callback(config, seed, "ppo", eval_env, rows))
-    model.save(out / f"ppo_seed{seed}.zip")
+    save_model(model, out / f"ppo_seed{seed}.zip")
     result = {"seed": seed, "learner": "ppo", "rows": rows, "seconds": seconds, "feedback": 0,
               "labeled_feedback": 0, "reward_dtype": "true reward"}
     checkpoint.finish(result)
@@ -278,7 +279,7 @@ def run_pebble(config: PebbleConfig, out_dir: str | Path, verbose: int = 1) -> P
     _write_figure(rows, out / "learning_curve.png")
     _write_summary(config, results, out / "summary.md")
     if verbose >= 1:
-        print(f"PEBBLE on {config.env_id}, seeds {config.seeds}: results in {out}")
+        print(f"PEBBLE on {config.env_id}, seeds {config.seeds}: done")
     return out
 
 
@@ -323,7 +324,11 @@ def _write_figure(rows: list[dict[str, Any]], path: Path) -> None:
         ax.set_xlabel("labels (answered queries)" if key == "labels" else "env steps")
         ax.set_ylabel(names.get(key, names["eval_return"]))
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8)
+        else:  # no evaluation yet (a run shorter than eval_freq)
+            ax.text(0.5, 0.5, "no evaluation yet", ha="center", va="center",
+                    transform=ax.transAxes, color="gray")
     integer_ticks(axes[-1])  # a count of labels
     axes[-1].set_title("PEBBLE: return against labels", fontsize=9)
     save_figure(fig, path, dpi=100)
@@ -350,6 +355,11 @@ def _budget_line(config: PebbleConfig, results: list[dict]) -> str:
         line += (f": **short of the budget**, {config.total_timesteps} env steps hold at most "
                  f"{fit} rounds")
     return line
+
+
+def _number(value: float, spec: str) -> str:
+    """``value`` formatted, or "no evaluation yet" for NaN (a run shorter than eval_freq)."""
+    return format(value, spec) if np.isfinite(value) else "no evaluation yet"
 
 
 def _write_summary(config: PebbleConfig, results: list[dict], path: Path) -> None:
@@ -383,13 +393,15 @@ def _write_summary(config: PebbleConfig, results: list[dict], path: Path) -> Non
         learner = r.get("learner", "pebble")
         finals.setdefault(learner, []).append(final)
         lines.append(
-            f"| {learner} | {r['seed']} | {final:.1f} | "
-            + (f"{success:.2f} | " if has_success else "")
+            f"| {learner} | {r['seed']} | {_number(final, '.1f')} | "
+            + (f"{_number(success, '.2f')} | " if has_success else "")
             + f"{r['labeled_feedback']} | {r['feedback']} | {r['seconds']:.0f} | "
             f"{config.total_timesteps / max(r['seconds'], 1e-9):.1f} |"
         )
     lines.append("")
-    lines += [f"Mean final return, {LEARNER_LABELS[k]}: {np.nanmean(v):.1f}"
+    lines += [f"Mean final return, {LEARNER_LABELS[k]}: "
+              + (f"{np.mean(done):.1f}" if (done := [x for x in v if np.isfinite(x)])
+                 else f"no evaluation yet (the first comes at env step {config.eval_freq})")
               for k, v in finals.items()]
     lines += ["", "Files: `config.yaml`, `labels.sqlite`, `metrics.csv`, `learning_curve.png`, "
               "`model_seed<S>.zip` (and `sac_seed<S>.zip`), `summary.md`.", ""]

@@ -27,6 +27,7 @@ from prefenvs.experiments.reward_learning.config import (
 )
 from prefenvs.experiments.reward_learning.pools import make_env, transition_reward
 from prefenvs.experiments.reward_learning.report import KINDS, METRICS
+from prefenvs.experiments.runs import write_text
 
 __all__ = ["FIT_ORDER", "fit_cell", "ladder", "pair_accuracy", "watch_seconds"]
 
@@ -254,10 +255,7 @@ def fit_cell(data: dict[str, Any], task_index: int, teacher_preset: str, kind: s
                                0 if fb is None else len(fb), per, scores, fits, start))
     for row in results:
         row["pool_seed"] = pool_seed
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".partial")
-    tmp.write_text(json.dumps(results))
-    tmp.replace(path)  # a cell is whole or absent: a crashed run redoes only unfinished ones
+    write_text(path, json.dumps(results))  # whole or absent: a crashed run redoes the rest
     return results
 
 

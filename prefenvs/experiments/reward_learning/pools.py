@@ -35,6 +35,7 @@ import numpy as np
 from pydantic import Field
 
 from prefenvs.experiments.config import Seed, StrictModel
+from prefenvs.experiments.runs import open_output
 
 __all__ = ["BehaviourConfig", "POOL_KEYS", "PoolSettings", "TRANSITION_REWARDS", "load_pool",
            "make_env", "make_pool", "pool_key", "transition_reward"]
@@ -289,11 +290,9 @@ def load_pool(cache_dir: str | Path, env_id: str, behaviours: list[BehaviourConf
     if not path.is_file():
         train, held = make_pool(env_id, behaviours, settings, weights=weights,
                                 env_kwargs=env_kwargs, env_imports=env_imports)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.stem + ".partial.npz")
-        np.savez_compressed(tmp, **{f"train_{k}": v for k, v in train.items()},
-                            **{f"heldout_{k}": v for k, v in held.items()})
-        tmp.replace(path)  # whole or absent: a crash never leaves a half pool
+        with open_output(path, "wb") as fh:  # whole or absent: a crash leaves no half pool
+            np.savez_compressed(fh, **{f"train_{k}": v for k, v in train.items()},
+                                **{f"heldout_{k}": v for k, v in held.items()})
     with np.load(path) as data:
         train = {k: data[f"train_{k}"] for k in POOL_KEYS}
         held = {k: data[f"heldout_{k}"] for k in POOL_KEYS}

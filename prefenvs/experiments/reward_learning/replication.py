@@ -54,7 +54,7 @@ import numpy as np
 
 from prefenvs.experiments.claims import seed_span
 from prefenvs.experiments.reward_learning.report import KINDS, read_metrics
-from prefenvs.experiments.runs import write_csv
+from prefenvs.experiments.runs import make_folder, write_csv, write_text
 from prefenvs.experiments.stats import MIN_N, mean_ci
 
 __all__ = ["REPLICATION_FIELDS", "replication", "replication_lines", "replication_table"]
@@ -259,9 +259,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not rows:
         parser.error("the two runs share no (task, teacher, ladder, budget, kind) cell")
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    make_folder(out)
     write_csv(out / "replication.csv", rows, REPLICATION_FIELDS)
-    (out / "replication_table.md").write_text(replication_table(rows))
+    write_text(out / "replication_table.md", replication_table(rows))
     print("\n".join(replication_lines(rows)))
     return 0
 

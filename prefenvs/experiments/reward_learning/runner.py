@@ -84,7 +84,13 @@ from prefenvs.experiments.reward_learning.report import (
     reward_figure,
     reward_learning_table,
 )
-from prefenvs.experiments.runs import map_runs, start_run_folder, write_csv, write_summary
+from prefenvs.experiments.runs import (
+    map_runs,
+    start_run_folder,
+    write_csv,
+    write_summary,
+    write_text,
+)
 from prefenvs.experiments.sequential import read_looks, record_look, sequential_tests
 
 __all__ = ["LOOK_FAMILY", "TEST_KEYS", "FitCheck", "RewardLearningConfig", "RewardSettings",
@@ -182,7 +188,7 @@ def run_reward_learning(config: RewardLearningConfig, out_dir: str | Path, verbo
                   if c is not None) + ".", ""]
     write_summary(out / "summary.md", lines)
     if verbose >= 1:
-        print(f"reward learning: results in {out}")
+        print("reward learning: done")
     return out
 
 
@@ -241,7 +247,7 @@ def _run_cells(config: RewardLearningConfig, out: Path, verbose: int
     record_look(out, len({r["seed"] for r in rows}), LOOK_FAMILY)
     tests = run_tests(rows, config, read_looks(out, LOOK_FAMILY))
     write_csv(out / "tests.csv", tests, TEST_FIELDS)
-    (out / "table.md").write_text(reward_learning_table(rows, tests, config.family[0]))
+    write_text(out / "table.md", reward_learning_table(rows, tests, config.family[0]))
     return tests, spread
 
 

@@ -19,6 +19,8 @@ import warnings
 from pathlib import Path
 from typing import Any
 
+from prefenvs.experiments.runs import append_text, open_output
+
 GRID_FILE = "grid.json"
 RECORDS_FILE = "runs.jsonl"
 SWEEP_FILE = "sweep.yaml"
@@ -73,10 +75,7 @@ def read_metrics(path: str | Path) -> dict[str, float | str]:
 
 def append_record(path: Path, record: dict[str, Any]) -> None:
     """Append one JSON line and make it durable (flush + fsync) before returning."""
-    with path.open("a") as fh:
-        fh.write(json.dumps(record, default=str) + "\n")
-        fh.flush()
-        os.fsync(fh.fileno())
+    append_text(path, json.dumps(record, default=str) + "\n", durable=True)  # follows no link
 
 
 def _record_of(line: str) -> dict[str, Any] | None:
@@ -103,12 +102,10 @@ def repair_records(path: Path) -> int:
     good = [line for line in lines if _record_of(line) is not None]
     if len(good) == len(lines) and (not text or text.endswith("\n")):
         return 0
-    tmp = path.with_name(path.name + ".tmp")
-    with tmp.open("w") as fh:
+    with open_output(path) as fh:  # a new file replacing the old: follows no link
         fh.write("".join(line + "\n" for line in good))
         fh.flush()
         os.fsync(fh.fileno())
-    os.replace(tmp, path)
     dropped = len(lines) - len(good)
     if dropped:
         warnings.warn(f"{path}: dropped {dropped} unreadable line(s) (a write cut short?)",

@@ -9,6 +9,7 @@ from typing import Any
 
 import yaml
 
+from prefenvs.experiments.runs import make_folder, write_text
 from prefenvs.experiments.sweep.backends import BACKENDS, run_local, run_ray
 from prefenvs.experiments.sweep.config import SweepConfig, load_sweep_config
 from prefenvs.experiments.sweep.grid import RunSpec, expand_grid
@@ -52,10 +53,10 @@ class SweepResult:
 def write_sweep_files(sweep: SweepConfig, base: dict[str, Any], specs: list[RunSpec],
                       out: Path) -> None:
     """Write ``sweep.yaml`` (with the base inline) and ``grid.json`` into the sweep folder."""
-    out.mkdir(parents=True, exist_ok=True)
+    make_folder(out)
     data = sweep.model_dump(mode="json") | {"base": base}
-    (out / SWEEP_FILE).write_text(yaml.safe_dump(data, sort_keys=False))
-    (out / GRID_FILE).write_text(json.dumps([s.to_dict() for s in specs], indent=1) + "\n")
+    write_text(out / SWEEP_FILE, yaml.safe_dump(data, sort_keys=False))
+    write_text(out / GRID_FILE, json.dumps([s.to_dict() for s in specs], indent=1) + "\n")
 
 
 def run_sweep(

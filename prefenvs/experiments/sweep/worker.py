@@ -14,7 +14,7 @@ from typing import Any
 from oracles.errors import RunFolderBusy
 from prefenvs.experiments import registry as experiments
 from prefenvs.experiments.registry import ExperimentKind
-from prefenvs.experiments.runs import lock_run_folder
+from prefenvs.experiments.runs import lock_run_folder, open_stream, write_text
 from prefenvs.experiments.sweep.records import read_metrics
 
 RECORD_KEYS = ("run_id", "condition_index", "condition", "seed", "factors", "config_hash")
@@ -98,14 +98,14 @@ def _run_in(run_dir: Path, spec: dict[str, Any], record: dict[str, Any], start: 
     try:
         kind = _experiment_kind(spec["kind"], spec["module"])
         config = kind.config_model.model_validate(spec["config"])
-        with (run_dir / "run.log").open("w") as log, contextlib.redirect_stdout(log), \
+        with open_stream(run_dir / "run.log") as log, contextlib.redirect_stdout(log), \
                 contextlib.redirect_stderr(log):
             kind.runner(config, run_dir, 0)
         metrics = read_metrics(run_dir / "metrics.csv")
         record |= {"status": "ok", "metrics": metrics, "error": None, "traceback": None}
     except Exception as err:  # noqa: BLE001  (isolate every failure of a run)
         text = traceback.format_exc()
-        (run_dir / "error.txt").write_text(text)
+        write_text(run_dir / "error.txt", text)
         record |= {"status": "failed", "metrics": {},
                    "error": f"{type(err).__name__}: {err}", "traceback": text}
     record |= {"seconds": time.perf_counter() - start, "finished": _now(),
