@@ -291,8 +291,8 @@ def _warnings_said_twice(command: str) -> Iterator[None]:
 
     A warning such as "too short a run to ask the budget" comes when the config loads, or
     mid-run between progress bars; so it is said at once (``prefenvs run: warning: ...``,
-    without Python's source line) and again after the run's output, where it is seen.
-    Warnings of pool workers are theirs to print.
+    without Python's source line) and again after the run's output, where it is seen (a run
+    that fails ends with its error instead). Warnings of pool workers are theirs to print.
     """
     import warnings
 
@@ -308,15 +308,13 @@ def _warnings_said_twice(command: str) -> Iterator[None]:
 
     with warnings.catch_warnings():
         warnings.showwarning = show
-        try:
-            yield
-        finally:
-            if said:
-                print(f"prefenvs {command}: {len(said)} warning{'s' * (len(said) > 1)} "
-                      "during this run:", file=sys.stderr)
-                for text in said:
-                    print(text, file=sys.stderr)
-            sys.stderr.flush()
+        yield  # a run that fails ends with its error line instead
+    if said:
+        print(f"prefenvs {command}: {len(said)} warning{'s' * (len(said) > 1)} during this "
+              "run:", file=sys.stderr)
+        for text in said:
+            print(text, file=sys.stderr)
+        sys.stderr.flush()
 
 
 def main(argv: Sequence[str] | None = None) -> int:
