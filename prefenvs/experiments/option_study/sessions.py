@@ -35,6 +35,7 @@ from prefenvs.experiments.common.demos import (
 )
 from prefenvs.experiments.config import Seed, StrictModel
 from prefenvs.experiments.runs import (
+    check_store_path,
     start_run_folder,
     write_csv,
     write_summary,
@@ -245,7 +246,7 @@ def run_option_sessions(config: OptionSessionConfig, out_dir: Path, verbose: int
         demos.append(demo)
         fronts.append(probe.front_for(demo))
     rows, figures = [], []
-    with LabelStore(out / "labels.sqlite") as store:
+    with LabelStore(check_store_path(out / "labels.sqlite")) as store:
         page = (person_teacher("web", store, labeller=config.labeller)
                 if config.teacher == "web" else None)
         bar = tqdm(total=len(config.presenters) * len(demos), desc="sessions",
@@ -297,7 +298,7 @@ def run_option_sessions(config: OptionSessionConfig, out_dir: Path, verbose: int
     write_csv(out / "sessions.csv", rows)
     _write_session_summary(config, rows, n_labels, n_labellers, figures, out / "summary.md")
     if verbose:
-        print(f"sessions done; results in {out}")
+        print("sessions done")
     return out
 
 
