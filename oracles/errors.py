@@ -52,11 +52,13 @@ class ConflictingAnswerError(LabelStoreError):
 
     Raised by :meth:`oracles.labels.store.LabelStore.record_answers` for the second of them.
 
-    Attributes: ``index`` (the refused row), ``seq`` (the answer it contradicts) and
-    ``earlier_index`` (that answer's row in the same call, or None if it was stored before).
+    Attributes: ``index`` (the refused row), ``seq`` (the stored answer it contradicts, or
+    None if that answer is an earlier row of the same call) and ``earlier_index`` (that row,
+    or None if the answer was stored before).
     """
 
-    def __init__(self, message: str, *, index: int, seq: int, earlier_index: int | None):
+    def __init__(self, message: str, *, index: int, seq: int | None,
+                 earlier_index: int | None):
         super().__init__(message)
         self.index = index
         self.seq = seq

@@ -27,6 +27,7 @@ __all__ = [
     "json_copy",
     "canonical_json",
     "content_id",
+    "canonical_id",
     "strict_loads",
     "check_text",
     "replace_lone_surrogates",
@@ -155,6 +156,8 @@ def _reject_constant(name: str) -> float:
 _FLOAT_MAX_DIGITS = len(str(int(sys.float_info.max)))  # 309
 _NONZERO_MANTISSA = re.compile(r"[1-9]")
 _SURROGATE = re.compile("[\ud800-\udfff]")
+_SURROGATE_ESCAPE = re.compile(r"\\u[dD][89a-fA-F]")
+"""A JSON escape of a surrogate (``\\ud800``): the only way parsed UTF-8 text gets one."""
 
 
 def _finite_float(text: str) -> float:
@@ -283,8 +286,17 @@ def strict_loads(text: str | bytes) -> Any:
                            parse_int=_float64_int, object_pairs_hook=_unique_keys)
     except RecursionError:
         raise ValueError("nested too deeply") from None
-    _check_strings(value)
+    if _SURROGATE_ESCAPE.search(text) or not _is_utf8_text(text):  # else no string can hold one
+        _check_strings(value)
     return value
+
+
+def _is_utf8_text(text: str) -> bool:
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        return False
+    return True
 
 
 def short_repr(value: Any, limit: int = 60) -> str:
@@ -298,8 +310,12 @@ def short_repr(value: Any, limit: int = 60) -> str:
 
 def content_id(payload: Mapping[str, Any], *, length: int = 16) -> str:
     """Short hex SHA-256 of the canonical JSON of ``payload``."""
-    digest = hashlib.sha256(canonical_json(payload).encode("utf-8")).hexdigest()
-    return digest[:length]
+    return canonical_id(canonical_json(payload), length=length)
+
+
+def canonical_id(canonical: str, *, length: int = 16) -> str:
+    """:func:`content_id` of a payload already written as :func:`canonical_json` text."""
+    return hashlib.sha256(canonical.encode("utf-8")).hexdigest()[:length]
 
 
 def _describe(obj: Any) -> str:

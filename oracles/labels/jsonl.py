@@ -34,12 +34,18 @@ from __future__ import annotations
 
 import math
 import os
+import shlex
 import shutil
+import signal
 import sys
 import tempfile
+import threading
+import warnings
 import weakref
 from collections.abc import Iterable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
+from glob import escape as glob_escape
 from pathlib import Path
 from typing import IO, Any, Literal
 
@@ -47,14 +53,14 @@ from oracles.errors import LabelStoreError
 from oracles.labels.replay import ReplayTeacher
 from oracles.labels.schema import check_line
 from oracles.labels.store import (
-    AnswerRow,
     ConflictingAnswerError,
+    EncodedAnswer,
     LabelStore,
     check_store_parent,
     check_teacher,
 )
 from oracles.queries import Answer, Query, answer_from_payload, check_answer, query_from_payload
-from oracles.serialization import canonical_json, short_repr, strict_loads
+from oracles.serialization import canonical_id, canonical_json, short_repr, strict_loads
 
 __all__ = [
     "FORMAT",
@@ -69,6 +75,7 @@ __all__ = [
     "import_labels",
     "read_labels",
     "replay_from_file",
+    "report_stale_imports",
 ]
 
 FORMAT = "prefenvs-labels"
@@ -191,7 +198,12 @@ def _write_atomically(path: Path, text: str) -> None:
         raise
 
 
-def _parse(line: str, where: str) -> LabelRecord:
+def _checked(line: str, where: str) -> tuple[int, Query, Answer, str, str, float]:
+    """Check every field of one line; return seq, query, answer, teacher, query JSON, created.
+
+    The query JSON is the canonical JSON of ``query.to_payload()``, computed once here (the
+    content id is its hash, and it is what the store keeps).
+    """
     try:
         obj = strict_loads(line)
     except ValueError as exc:  # JSONDecodeError, NaN, overflow, integers over 4300 digits
@@ -236,6 +248,7 @@ def _parse(line: str, where: str) -> LabelRecord:
         query = query_from_payload(obj["query"])
         answer = answer_from_payload(obj["answer"])
         check_answer(query, answer)
+        query_json = canonical_json(query.to_payload())
     except (ValueError, TypeError, OverflowError, RecursionError) as exc:
         raise LabelFileError(f"{where}: {type(exc).__name__}: {exc}") from exc
     text = getattr(answer, "text", None)
@@ -243,12 +256,25 @@ def _parse(line: str, where: str) -> LabelRecord:
         raise LabelFileError(
             f"{where}: answer text must be at most {MAX_TEXT_CHARS} characters, got {len(text)}"
         )
-    if query.query_id != obj["query_id"]:
+    qid = canonical_id(query_json)
+    if qid != obj["query_id"]:
         raise LabelFileError(
             f"{where}: query_id {short_repr(obj['query_id'])} is not the content id of its query "
-            f"({query.query_id})"
+            f"({qid})"
         )
-    return LabelRecord(seq, teacher, float(created), query, answer)
+    return seq, query, answer, teacher, query_json, float(created)
+
+
+def _parse(line: str, where: str) -> LabelRecord:
+    seq, query, answer, teacher, _, created = _checked(line, where)
+    return LabelRecord(seq, teacher, created, query, answer)
+
+
+def _encoded(line: str, where: str) -> EncodedAnswer:
+    """One line as the store row it becomes (strings only: an import holds 100,000 of them)."""
+    _, query, answer, teacher, query_json, created = _checked(line, where)
+    return EncodedAnswer(canonical_id(query_json), query.kind, query_json, teacher, created,
+                         canonical_json(answer.to_payload()))
 
 
 def read_labels(source: str | os.PathLike[str] | IO[str] | Iterable[str]) -> list[LabelRecord]:
@@ -263,15 +289,8 @@ def read_labels(source: str | os.PathLike[str] | IO[str] | Iterable[str]) -> lis
     Raises:
         LabelFileError: naming the first malformed line.
     """
-    return [record for _, record in _numbered(source)[1]]
-
-
-def _numbered(source: str | os.PathLike[str] | IO[str] | Iterable[str]
-              ) -> tuple[str, list[tuple[int, LabelRecord]]]:
-    """The source's name and its records with their line numbers (blank lines skipped)."""
-    name, lines = _lines(source)
-    return name, [(i, _parse(line, f"{name} line {i}")) for i, line in enumerate(lines, 1)
-                  if line.strip()]
+    name, lines, _ = _lines(source)
+    return [_parse(line, f"{name} line {i}") for i, line, _ in lines if line.strip()]
 
 
 def _too_big(name: str) -> LabelFileError:
@@ -281,39 +300,69 @@ def _too_big(name: str) -> LabelFileError:
     )
 
 
-def _lines(source: str | os.PathLike[str] | IO[str] | Iterable[str]) -> tuple[str, list[str]]:
-    """The name and lines of a labels source, refusing more than MAX_IMPORT_BYTES."""
+_Numbered = Iterator[tuple[int, str, int]]
+
+
+def _lines(source: str | os.PathLike[str] | IO[str] | Iterable[str]
+           ) -> tuple[str, _Numbered, int | None]:
+    """The name of a labels source, its lines as read, and its size in bytes if known.
+
+    The lines come one at a time as ``(number, text, size)`` (size in bytes for a file, in
+    characters for a stream), so a 60 MiB file is never held whole; past
+    :data:`MAX_IMPORT_BYTES` the iterator raises.
+    """
     if isinstance(source, (str, os.PathLike)) and source != "-":
         name = os.fspath(source)
         if os.path.isdir(source):
             raise LabelFileError(f"cannot read labels file {name}: it is a folder")
         try:
-            with open(source, "rb") as f:
-                raw = f.read(MAX_IMPORT_BYTES + 1)
+            f = open(source, "rb")  # closed by _file_lines
+            size = os.fstat(f.fileno()).st_size
         except OSError as exc:
             raise LabelFileError(f"cannot read labels file {name}: {exc}") from exc
-        if len(raw) > MAX_IMPORT_BYTES:
+        if size > MAX_IMPORT_BYTES:
+            f.close()
             raise _too_big(name)
-        try:
-            return name, raw.decode("utf-8").split("\n")  # JSON strings may hold U+2028
-        except UnicodeDecodeError as exc:
-            raise LabelFileError(f"labels file {name} is not UTF-8 text: {exc}") from exc
+        return name, _file_lines(f, name), size
     if source == "-":
         name, lines = "<stdin>", sys.stdin
     else:
         name, lines = getattr(source, "name", "<stream>"), source
-    out, size = [], 0
+    return str(name), _stream_lines(lines, str(name)), None
+
+
+def _file_lines(f: IO[bytes], name: str) -> _Numbered:
+    read = 0
     try:
-        for line in lines:
+        for i, raw in enumerate(f, 1):  # split at b"\n" only: JSON strings may hold U+2028
+            read += len(raw)
+            if read > MAX_IMPORT_BYTES:  # it grew since it was opened
+                raise _too_big(name)
+            try:
+                line = raw.decode("utf-8")
+            except UnicodeDecodeError as exc:
+                raise LabelFileError(
+                    f"labels file {name} is not UTF-8 text: line {i}: {exc}"
+                ) from exc
+            yield i, line, len(raw)
+    except OSError as exc:
+        raise LabelFileError(f"cannot read labels file {name}: {exc}") from exc
+    finally:
+        f.close()
+
+
+def _stream_lines(lines: Iterable[Any], name: str) -> _Numbered:
+    size = 0
+    try:
+        for i, line in enumerate(lines, 1):
             if not isinstance(line, str):
                 raise LabelFileError(f"{name}: lines must be str, got {type(line).__name__}")
             size += len(line)  # characters: a lower bound of the UTF-8 bytes
             if size > MAX_IMPORT_BYTES:
                 raise _too_big(name)
-            out.append(line)
+            yield i, line, len(line)
     except UnicodeDecodeError as exc:
         raise LabelFileError(f"labels file {name} is not UTF-8 text: {exc}") from exc
-    return str(name), out
 
 
 def import_labels(
@@ -321,6 +370,7 @@ def import_labels(
     store: LabelStore | str | os.PathLike[str],
     *,
     on_duplicate: Literal["skip", "error"] = "skip",
+    progress_bar: bool = False,
 ) -> tuple[int, int]:
     """Append the answers of a labels file to a store (created when missing).
 
@@ -331,11 +381,21 @@ def import_labels(
     duplicate, decided by the store's UNIQUE index inside that transaction: importing a file
     twice, or twice at once from two processes, stores each answer once.
 
+    The file is read line by line and each line kept only as the strings of its store row, so
+    memory stays near the file's size (at most :data:`MAX_IMPORT_BYTES`): 100,000 lines take
+    about 20 s on one core (``bench/label_import.py``).
+
+    A new store is built in a hidden file beside it (``.NAME.import-PID-XXXX``) and linked into
+    place when complete; an exception, Ctrl-C, SIGTERM or SIGHUP removes it (the signal then
+    ends the process as it would have). One left by a SIGKILL (its process gone) is reported
+    by the next import into that path as a warning naming it.
+
     Args:
         source: see :func:`read_labels`.
         store: the target store or its path (created when missing).
         on_duplicate: "skip" (default) or "error" (raise on the first duplicate; nothing is
             written).
+        progress_bar: show a tqdm bar of the lines checked (on stderr).
 
     Returns:
         ``(imported, skipped)`` counts.
@@ -348,20 +408,31 @@ def import_labels(
     """
     if on_duplicate not in ("skip", "error"):
         raise ValueError(f"on_duplicate must be 'skip' or 'error', got {on_duplicate!r}")
-    name, numbered = _numbered(source)
-    rows = [AnswerRow(r.query, r.answer, r.teacher, r.created) for _, r in numbered]
+    if not isinstance(store, LabelStore):
+        report_stale_imports(Path(store))
+    name, lines, size = _lines(source)
+    rows: list[EncodedAnswer] = []
+    line_of: list[int] = []  # the file line of each row
+    from tqdm.auto import tqdm
+
+    with tqdm(total=size, unit="B", unit_scale=True, desc=f"checking {Path(name).name}",
+              disable=not progress_bar, file=sys.stderr) as bar:
+        for i, line, n in lines:
+            bar.update(n)
+            if line.strip():
+                rows.append(_encoded(line, f"{name} line {i}"))
+                line_of.append(i)
 
     def write(db: LabelStore) -> tuple[int, int]:
         try:
-            return db.record_answers(rows, on_duplicate=on_duplicate)
+            return db._append_encoded(rows, on_duplicate=on_duplicate)
         except ConflictingAnswerError as exc:
-            line = numbered[exc.index][0]
-            earlier = (f"line {numbered[exc.earlier_index][0]}" if exc.earlier_index is not None
+            earlier = (f"line {line_of[exc.earlier_index]}" if exc.earlier_index is not None
                        else f"answer seq {exc.seq} already in the store")
-            r = numbered[exc.index][1]
+            r = rows[exc.index]
             raise LabelFileError(
-                f"{name} line {line}: contradicts {earlier}: a different answer of "
-                f"{r.teacher!r} to {r.query.kind} query {r.query.query_id} at the same created="
+                f"{name} line {line_of[exc.index]}: contradicts {earlier}: a different answer of "
+                f"{r.teacher!r} to {r.kind} query {r.query_id} at the same created="
                 f"{r.created!r}; nothing was imported (the earlier answer is the one kept; "
                 "remove one of the two lines)"
             ) from exc
@@ -371,49 +442,144 @@ def import_labels(
     return _into_path(Path(store), write)
 
 
+_TEMP_MARK = ".import-"
+"""What the hidden temporary store of an import has in its name: ``.NAME.import-PID-XXXX``."""
+
+
+def report_stale_imports(path: Path) -> list[Path]:
+    """Warn about hidden temporary stores beside ``path`` that a killed import left behind.
+
+    A temporary store whose process no longer runs on this machine (a SIGKILL, a power loss)
+    is stale: nothing of it was imported. Each is named, with its size, in one
+    :class:`UserWarning` that says how to delete them; they are not deleted here (the folder
+    may be shared with another machine, where the pid means another process).
+
+    Args:
+        path: the store path an import is about to write.
+
+    Returns:
+        The stale temporary stores (without their ``-wal``/``-shm`` companions).
+    """
+    prefix = f".{path.name}{_TEMP_MARK}"
+    try:
+        found = sorted(p for p in path.parent.glob(f"{glob_escape(prefix)}*")
+                       if not p.name.endswith(("-wal", "-shm", "-journal")))
+    except OSError:
+        return []
+    stale = []
+    for tmp in found:
+        pid = tmp.name[len(prefix):].split("-", 1)[0]
+        if pid.isdigit() and not _running(int(pid)):
+            stale.append(tmp)
+    if stale:
+        files = [f for t in stale for f in (t, *(Path(f"{t}{s}") for s in ("-wal", "-shm",
+                                                                             "-journal")))
+                 if f.exists()]
+        mb = sum(f.stat().st_size for f in files) / 1e6
+        warnings.warn(
+            f"{len(stale)} stale temporary store(s) beside {path}, {mb:.1f} MB, left by imports "
+            f"that were killed (their processes no longer run): "
+            f"{', '.join(t.name for t in stale)}; nothing of them was imported; delete them: "
+            "rm " + " ".join(shlex.quote(str(f)) for f in files),
+            UserWarning, stacklevel=3,
+        )
+    return stale
+
+
+def _running(pid: int) -> bool:
+    """Whether a process with this pid runs on this machine (one of another user counts)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError, OSError):
+        return True
+    return True
+
+
+class _Terminated(BaseException):
+    """SIGTERM or SIGHUP arrived while an import was building its temporary store."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _raise_terminated(signum: int, frame: object) -> None:
+    raise _Terminated(signum)
+
+
+@contextmanager
+def _signals_unwind() -> Iterator[None]:
+    """Inside, SIGTERM and SIGHUP unwind the stack (running ``finally`` blocks) before ending.
+
+    Only where they would end the process silently (their handler is the default) and in the
+    main thread; after the block the signal is delivered again with its default action, so
+    the process ends as it would have (exit status 128 + signal number).
+    """
+    installed: dict[int, Any] = {}
+    if threading.current_thread() is threading.main_thread():
+        for name in ("SIGTERM", "SIGHUP"):
+            sig = getattr(signal, name, None)
+            if sig is not None and signal.getsignal(sig) == signal.SIG_DFL:
+                installed[sig] = signal.signal(sig, _raise_terminated)
+    try:
+        yield
+    except _Terminated as exc:
+        for sig, old in installed.items():
+            signal.signal(sig, old)
+        installed.clear()
+        os.kill(os.getpid(), exc.signum)
+        raise  # reached only where the signal is blocked
+    finally:
+        for sig, old in installed.items():
+            signal.signal(sig, old)
+
+
 def _into_path(path: Path, write: Any) -> tuple[int, int]:
     """Run ``write`` on the store at ``path``; a store that did not exist appears only on success.
 
     A new store is built in a hidden temporary file beside ``path`` and hard-linked into place
     once written (a link, not a rename, never replaces a store another process made meanwhile;
     then the answers are written into that one), so a failed import creates no empty store,
-    and neither folders for it.
+    and neither folders for it. The temporary file goes on every way out but SIGKILL.
     """
     if path.exists():
         with LabelStore(path) as db:
             return write(db)
     check_store_parent(path)
     made = [p for p in [path.parent, *path.parent.parents] if not p.exists()]
-    tmp = path.with_name(f".{path.name}.import-{os.getpid()}-{os.urandom(4).hex()}")
+    tmp = path.with_name(f".{path.name}{_TEMP_MARK}{os.getpid()}-{os.urandom(4).hex()}")
     done = False
-    try:
-        with LabelStore(tmp) as db:
-            counts = write(db)
+    with _signals_unwind():
         try:
-            os.link(tmp, path)
-        except FileExistsError:  # another import created the store meanwhile: join it
-            with LabelStore(path) as db:
+            with LabelStore(tmp) as db:
                 counts = write(db)
-        except OSError:  # no hard links on this file system
-            if path.exists():
+            try:
+                os.link(tmp, path)
+            except FileExistsError:  # another import created the store meanwhile: join it
                 with LabelStore(path) as db:
                     counts = write(db)
-            else:
-                os.replace(tmp, path)
-        done = True
-        return counts
-    finally:
-        for suffix in ("", "-wal", "-shm", "-journal"):
-            try:
-                Path(f"{tmp}{suffix}").unlink(missing_ok=True)
-            except OSError:  # e.g. the folder could not be made
-                pass
-        if not done:
-            for folder in made:  # innermost first; only the empty folders this import made
+            except OSError:  # no hard links on this file system
+                if path.exists():
+                    with LabelStore(path) as db:
+                        counts = write(db)
+                else:
+                    os.replace(tmp, path)
+            done = True
+            return counts
+        finally:
+            for suffix in ("", "-wal", "-shm", "-journal"):
                 try:
-                    folder.rmdir()
-                except OSError:
-                    break
+                    Path(f"{tmp}{suffix}").unlink(missing_ok=True)
+                except OSError:  # e.g. the folder could not be made
+                    pass
+            if not done:
+                for folder in made:  # innermost first; only the empty folders this import made
+                    try:
+                        folder.rmdir()
+                    except OSError:
+                        break
 
 
 def replay_from_file(source: str | os.PathLike[str], **kwargs: Any) -> ReplayTeacher:

@@ -10,8 +10,13 @@ other and with their bytes, ``query_id`` is the query's content id, the answer f
 (an index in range, stars on the scale), teacher ids are printable, and one teacher gives one
 query one answer at one ``created``.
 
-The validator is :mod:`jsonschema` (the reference implementation, already installed with
-``ray``); the schema is compiled once per process.
+Two validators, each compiled once per process: :mod:`jsonschema_rs` (Rust, draft 2020-12 as
+the schema declares; about 15 us a line, a hundred times :mod:`jsonschema`'s 1.7 ms) decides
+whether a line matches, and only a line it refuses goes to :mod:`jsonschema` (the reference
+implementation), whose :func:`~jsonschema.exceptions.best_match` words the error. Where the two
+disagree, the stricter wins: jsonschema-rs reads ``pattern`` as ECMA-262, where ``$`` does not
+match before a final newline as Python's :mod:`re` does. Without jsonschema-rs installed,
+:mod:`jsonschema` alone decides, slower.
 """
 
 from __future__ import annotations
@@ -45,6 +50,16 @@ def _validator() -> Any:
     return Draft202012Validator(schema)
 
 
+@cache
+def _rs_validator() -> Any | None:
+    """jsonschema-rs's compiled validator of the schema, or None where it is not installed."""
+    try:
+        import jsonschema_rs
+    except ImportError:  # a declared dependency; without it the reference validator decides
+        return None
+    return jsonschema_rs.validator_for(labels_schema())
+
+
 def _where(path: Any) -> str:
     out = ""
     for part in path:
@@ -70,10 +85,16 @@ def schema_errors(obj: Any) -> list[str]:
     It reads ``"at <path>: <message>"``, e.g. ``"at answer.mu: 0.7 is not one of [0.0, 0.5,
     1.0, None]"``.
     """
+    fast = _rs_validator()
+    if (fast if fast is not None else _validator()).is_valid(obj):
+        return []
     from jsonschema.exceptions import best_match
 
     err = best_match(_validator().iter_errors(obj))
-    return [] if err is None else [f"at {_where(err.absolute_path)}: {_message(err)}"]
+    if err is not None:
+        return [f"at {_where(err.absolute_path)}: {_message(err)}"]
+    rs = next(fast.iter_errors(obj))  # only jsonschema-rs refused it (see the module)
+    return [f"at {_where(rs.instance_path)}: {short_repr(rs.message, 200)}"]
 
 
 def check_line(obj: Any) -> None:

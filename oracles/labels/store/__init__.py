@@ -40,12 +40,13 @@ from oracles.labels.store.label_store import UsesLabelStore as UsesLabelStore  #
 from oracles.labels.store.label_store import check_store_parent as check_store_parent  # jsonl
 from oracles.labels.store.reads import StoredAnswer
 from oracles.labels.store.tables import SCHEMA_VERSION
-from oracles.labels.store.writes import AnswerRow, check_teacher
+from oracles.labels.store.writes import AnswerRow, EncodedAnswer, check_teacher
 
 __all__ = [
     "LabelStore",
     "StoredAnswer",
     "AnswerRow",
+    "EncodedAnswer",
     "SCHEMA_VERSION",
     "AlreadyAnsweredError",
     "ConflictingAnswerError",

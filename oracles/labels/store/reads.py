@@ -222,7 +222,9 @@ class StoreReads:
             clauses.append("query_id = ?")
             params.append(query_id)
         if teacher is not None:
-            clauses.append("teacher = ?")
+            # with a query id, "+" keeps SQLite off the teacher index, which (one teacher
+            # answering everything) would scan every answer for each query
+            clauses.append("teacher = ?" if query_id is None else "+teacher = ?")
             params.append(teacher)
         return " WHERE " + (" AND ".join(clauses) if clauses else "1"), params
 

@@ -12,7 +12,7 @@ import math
 import sqlite3
 import time
 import unicodedata
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from typing import Any, Literal, NamedTuple
 
@@ -26,9 +26,30 @@ from oracles.labels.store.reads import StoreReads
 from oracles.queries import ANSWER_TYPES, QUERY_TYPES, Answer, Query, check_answer
 from oracles.serialization import canonical_json
 
-__all__ = ["AnswerRow", "StoreWrites", "check_teacher"]
+__all__ = ["AnswerRow", "EncodedAnswer", "StoreWrites", "check_teacher"]
+
+_IMPORT_CACHE_KIB = 256 * 1024
+"""SQLite page cache of a write of many answers [KiB]: 100,000 answers of an import fit (with a
+2 MiB cache their pages spill to the WAL and are read back, 40 GB of reads for 100,000)."""
 
 _SAME_ANSWER = "query_id = ? AND teacher = ? AND created = ? AND payload = ?"
+
+
+class EncodedAnswer(NamedTuple):
+    """One checked answer as its table row is written (see ``StoreWrites._append_encoded``)."""
+
+    query_id: str
+    """Content id of the query (of ``query_payload``)."""
+    kind: str
+    """The query's kind."""
+    query_payload: str
+    """Canonical JSON of the query's payload."""
+    teacher: str
+    """Id of the teacher that gave it."""
+    created: float
+    """When it was given, Unix time [s] (finite)."""
+    answer_payload: str
+    """Canonical JSON of the answer's payload."""
 
 
 class AnswerRow(NamedTuple):
@@ -275,39 +296,124 @@ class StoreWrites(StoreReads):
                 check_answer(query, answer)
             except ValueError as exc:
                 raise ValueError(f"rows[{i}]: {exc}") from exc
-            prepared.append((query, canonical_json(query.to_payload()), teacher, float(created),
-                             canonical_json(answer.to_payload())))
-        written, row_of_seq = 0, {}
-        with self._write() as conn:
-            for i, (query, query_payload, teacher, created, payload) in enumerate(prepared):
-                self._insert_query(conn, query, None, query_payload)
+            prepared.append(EncodedAnswer(
+                query.query_id, query.kind, canonical_json(query.to_payload()), teacher,
+                float(created), canonical_json(answer.to_payload())))
+        return self._append_encoded(prepared, on_duplicate=on_duplicate)
+
+    def _append_encoded(
+        self, rows: Sequence[EncodedAnswer], *, on_duplicate: Literal["skip", "error"]
+    ) -> tuple[int, int]:
+        """Write rows checked and encoded by the caller in ONE transaction (see record_answers).
+
+        The caller vouches for every row (:meth:`record_answers` and the JSONL import check
+        them first): ``query_id`` is the content id of ``query_payload``, the answer fits the
+        query, the teacher id is printable and ``created`` is finite. The queries are inserted
+        with ``executemany`` and the answers one statement each (a contradiction or duplicate
+        must name its row). A write of many rows gets a page cache of
+        :data:`_IMPORT_CACHE_KIB` for its transaction.
+        """
+        with self._read() as conn:
+            cache = int(conn.execute("PRAGMA cache_size").fetchone()[0])
+            if len(rows) > 1000:
+                conn.execute(f"PRAGMA cache_size = {-_IMPORT_CACHE_KIB}")
+        try:
+            with self._write() as conn:
+                self._insert_queries(conn, rows)
+                written = self._insert_answers(conn, rows, on_duplicate)
+        finally:
+            with self._read() as conn:
+                conn.execute(f"PRAGMA cache_size = {cache}")
+        return written, len(rows) - written
+
+    def _insert_answers(
+        self, conn: sqlite3.Connection, rows: Sequence[EncodedAnswer],
+        on_duplicate: Literal["skip", "error"],
+    ) -> int:
+        """Insert the answers of ``rows`` in order; return how many were new.
+
+        Repeats and contradictions within ``rows`` are found in a dict; the store is asked
+        about each row only if it held answers before (an import into a new store is one
+        ``executemany``).
+        """
+        stored_before = conn.execute("SELECT 1 FROM answers LIMIT 1").fetchone() is not None
+        first: dict[tuple[str, str, float], tuple[str, int]] = {}
+        new: list[tuple[str, str, float, str]] = []
+        for i, (qid, kind, _, teacher, created, payload) in enumerate(rows):
+            seen = first.setdefault((qid, teacher, created), (payload, i))
+            if seen[0] != payload:
+                self._conflict(i, f"rows[{seen[1]}]", None, seen[1], kind, qid, teacher,
+                               created)
+            if seen[1] != i:
+                if on_duplicate == "error":
+                    self._duplicate(kind, qid, teacher, created)
+                continue
+            if stored_before:
                 other = conn.execute(
-                    "SELECT seq FROM answers WHERE query_id = ? AND teacher = ? AND created = ? "
-                    "AND payload != ? ORDER BY seq LIMIT 1",
-                    (query.query_id, teacher, created, payload),
+                    # the UNIQUE index: left alone, SQLite takes the teacher index and scans
+                    # every answer of the teacher for each row (an import of n lines: n**2 / 2)
+                    "SELECT seq FROM answers INDEXED BY answers_unique WHERE query_id = ? AND "
+                    "teacher = ? AND created = ? ORDER BY seq LIMIT 1",
+                    (qid, teacher, created),
                 ).fetchone()
                 if other is not None:
-                    earlier = row_of_seq.get(int(other[0]))
-                    where = (f"rows[{earlier}]" if earlier is not None
-                             else f"stored answer seq {other[0]}")
-                    raise ConflictingAnswerError(
-                        f"rows[{i}] contradicts {where}: two different answers of {teacher!r} "
-                        f"to {query.kind} query {query.query_id} at created={created!r}; "
-                        "nothing was written (the first one stays)",
-                        index=i, seq=int(other[0]), earlier_index=earlier,
-                    )
-                cur = conn.execute(
-                    "INSERT INTO answers(query_id, teacher, created, payload) VALUES (?, ?, ?, ?) "
-                    "ON CONFLICT(query_id, teacher, created, payload) DO NOTHING",
-                    (query.query_id, teacher, created, payload),
-                )
-                if cur.rowcount == 1:
-                    written += 1
-                    row_of_seq[int(cur.lastrowid)] = i
-                elif on_duplicate == "error":
-                    raise DuplicateAnswerError(
-                        f"label store {self.path} already holds the answer of {teacher!r} to "
-                        f"{query.kind} query {query.query_id} at created={created!r} "
-                        "(on_duplicate='error'); nothing was written"
-                    )
-        return written, len(prepared) - written
+                    same = conn.execute(
+                        "SELECT 1 FROM answers WHERE query_id = ? AND teacher = ? AND "
+                        "created = ? AND payload = ?", (qid, teacher, created, payload),
+                    ).fetchone()
+                    if same is None:
+                        self._conflict(i, f"stored answer seq {other[0]}", int(other[0]), None,
+                                       kind, qid, teacher, created)
+                    if on_duplicate == "error":
+                        self._duplicate(kind, qid, teacher, created)
+                    continue
+            new.append((qid, teacher, created, payload))
+        conn.executemany(
+            "INSERT INTO answers(query_id, teacher, created, payload) VALUES (?, ?, ?, ?)", new
+        )
+        return len(new)
+
+    @staticmethod
+    def _conflict(i: int, where: str, seq: int | None, earlier: int | None, kind: str,
+                  qid: str, teacher: str, created: float) -> None:
+        raise ConflictingAnswerError(
+            f"rows[{i}] contradicts {where}: two different answers of {teacher!r} "
+            f"to {kind} query {qid} at created={created!r}; "
+            "nothing was written (the first one stays)",
+            index=i, seq=seq, earlier_index=earlier,
+        )
+
+    def _duplicate(self, kind: str, qid: str, teacher: str, created: float) -> None:
+        raise DuplicateAnswerError(
+            f"label store {self.path} already holds the answer of {teacher!r} to "
+            f"{kind} query {qid} at created={created!r} "
+            "(on_duplicate='error'); nothing was written"
+        )
+
+    def _insert_queries(self, conn: sqlite3.Connection, rows: Sequence[EncodedAnswer]) -> None:
+        """Insert the rows' new queries (in row order) and refuse a changed stored payload."""
+        seen: dict[str, str] = {}
+        for r in rows:
+            if seen.setdefault(r.query_id, r.query_payload) != r.query_payload:
+                self._collision(r.query_id)
+        ids = list(seen)
+        for start in range(0, len(ids), 500):
+            chunk = ids[start:start + 500]
+            marks = ", ".join("?" * len(chunk))
+            for qid, payload in conn.execute(
+                f"SELECT id, payload FROM queries WHERE id IN ({marks})", chunk
+            ):
+                if payload != seen[qid]:
+                    self._collision(qid)
+        now = time.time()
+        conn.executemany(
+            "INSERT INTO queries(id, kind, created, session, payload) VALUES (?, ?, ?, NULL, ?) "
+            "ON CONFLICT(id) DO NOTHING",
+            ((r.query_id, r.kind, now, r.query_payload) for r in rows),
+        )
+
+    def _collision(self, qid: str) -> None:
+        raise LabelStoreError(
+            f"label store {self.path} already holds a different query with id {qid} "
+            "(a content-id collision or a changed payload encoding)"
+        )

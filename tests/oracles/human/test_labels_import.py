@@ -83,19 +83,18 @@ def test_a_failure_while_writing_leaves_the_store_as_it_was(tmp_path, monkeypatc
     import_labels(io.StringIO(_lines(1, "human:zed")[0]), store)
     before = _snapshot(store)
     calls = []
-    original = LabelStore._insert_query
+    original = LabelStore._insert_answers
 
-    def failing(self, conn, query, session, payload):
-        calls.append(1)
-        if len(calls) == 4:
-            raise OSError("disk full (simulated)")
-        return original(self, conn, query, session, payload)
+    def failing(self, conn, rows, on_duplicate):
+        calls.append(len(rows))
+        original(self, conn, rows[:3], on_duplicate)  # the queries and 3 answers are written
+        raise OSError("disk full (simulated)")
 
-    monkeypatch.setattr(LabelStore, "_insert_query", failing)
+    monkeypatch.setattr(LabelStore, "_insert_answers", failing)
     with pytest.raises(OSError, match="disk full"):
         import_labels(io.StringIO("\n".join(_lines(6))), store)
     monkeypatch.undo()
-    assert len(calls) == 4 and _snapshot(store) == before
+    assert calls == [6] and _snapshot(store) == before
 
 
 _IMPORTER = """
