@@ -143,7 +143,7 @@ def _label(name: str, value: Any) -> float | None:
             f"{name} must be 0.0 (first preferred), 0.5 (equal), 1.0 (second) or None "
             f"(skipped), got {short_repr(value)}"
         )
-    return mu
+    return mu + 0.0  # -0.0 is 0.0: one answer, one payload (payloads are compared as text)
 
 
 def _context(name: str, value: Any) -> dict[str, Any]:

@@ -153,7 +153,8 @@ def check_request(
             Host check applies all the same.
 
     Raises:
-        Rejected: 403 for a wrong Host, origin or token, 415 for a write that is not JSON.
+        Rejected: 403 for a wrong Host, origin or token, 415 for a write that is not JSON
+            (to a route that takes the method: one that does not gets its 405).
     """
     _check_host(allowed_hosts, port)
     if public:
@@ -162,6 +163,8 @@ def check_request(
     if write:
         _check_origin()
     _check_token(token, header_only=write)
+    if request.routing_exception is not None:  # 404, or 405 for a method the route lacks
+        return
     if write and request.mimetype != "application/json":
         raise Rejected(
             415,

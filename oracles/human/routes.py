@@ -142,11 +142,15 @@ def rejected(err: Rejected) -> tuple[Response, int]:
 
 @pages.app_errorhandler(HTTPException)
 def http_error(err: HTTPException) -> tuple[Response, int]:
-    """Werkzeug's errors (404, 405, 413, ...) as JSON too."""
+    """Werkzeug's errors (404, 405, 413, ...) as JSON too (a 405 keeps its ``Allow`` header)."""
     message = err.description
     if err.code == 413:
         message = f"request body larger than the limit of {settings().max_request_bytes} bytes"
-    return jsonify(error=message), err.code or 500
+    response = jsonify(error=message)
+    for name, value in err.get_headers():
+        if name.lower() != "content-type":
+            response.headers[name] = value
+    return response, err.code or 500
 
 
 @pages.app_errorhandler(LabelStoreError)

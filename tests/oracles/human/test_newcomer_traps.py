@@ -1,0 +1,58 @@
+"""What a newcomer tripped on (issue 38): -0.0, DELETE's status, the terminal, --store."""
+
+import io
+import json
+
+import pytest
+from _human_queries import comparison, rating
+
+from oracles import ComparisonAnswer, LabelStore, RatingAnswer
+from oracles.human import create_app
+from oracles.labels.jsonl import LabelRecord, import_labels
+
+TOKEN = "test-token-0123456789"
+
+
+@pytest.fixture
+def app(tmp_path):
+    app = create_app(tmp_path / "labels.sqlite", token=TOKEN)
+    app.config["LABEL_STORE"].add_query(rating())
+    yield app
+    app.config["LABEL_STORE"].close()
+
+
+def _client(app):
+    client = app.test_client()
+    client.environ_base["HTTP_X_PREFENVS_TOKEN"] = TOKEN
+    return client
+
+
+def test_minus_zero_is_the_same_answer_as_zero(tmp_path):
+    assert ComparisonAnswer(-0.0).to_payload() == ComparisonAnswer(0.0).to_payload()
+    assert json.dumps(ComparisonAnswer(-0.0, per_objective=(-0.0,)).to_payload()["mu"]) == "0.0"
+    q = comparison()
+    store = tmp_path / "labels.sqlite"
+    with LabelStore(store) as db:
+        db.record_answer(q, ComparisonAnswer(0.0), "human:alice", created=1_700_000_000.0)
+    line = LabelRecord(1, "human:alice", 1_700_000_000.0, q, ComparisonAnswer(0.0)).to_line()
+    minus = line.replace('"mu":0.0', '"mu":-0.0')
+    assert minus != line
+    assert import_labels(io.StringIO(minus), store) == (0, 1)  # a duplicate, not a contradiction
+
+
+@pytest.mark.parametrize("method", ["DELETE", "PUT", "PATCH"])
+def test_a_method_the_answer_route_lacks_is_405(app, method):
+    qid = rating().query_id
+    r = _client(app).open(f"/api/answer/{qid}", method=method)
+    assert r.status_code == 405, r.get_data(as_text=True)
+    assert "POST" in r.headers["Allow"]
+    assert "not allowed" in r.get_json()["error"]
+    r = app.test_client().open(f"/api/answer/{qid}", method=method)  # no token: still refused
+    assert r.status_code == 403
+    r = _client(app).post(f"/api/answer/{qid}", data="{}", content_type="text/plain")
+    assert r.status_code == 415  # a POST that is not JSON stays 415
+    assert len(app.config["LABEL_STORE"]) == 0
+    ok = _client(app).post(f"/api/answer/{qid}", json={"labeller": "a", "answer": {"stars": 3}})
+    assert ok.status_code == 200
+    assert app.config["LABEL_STORE"].answers()[0].answer == RatingAnswer(3)
+
