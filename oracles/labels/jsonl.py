@@ -590,11 +590,13 @@ def replay_from_file(source: str | os.PathLike[str], **kwargs: Any) -> ReplayTea
 
     Args:
         source: a labels file written by :func:`export_labels`.
-        **kwargs: passed to :class:`~oracles.labels.replay.ReplayTeacher` (``teacher``, ``match``).
+        **kwargs: passed to :class:`~oracles.labels.replay.ReplayTeacher` (``teacher``,
+            ``match``; its errors name the file as ``source``).
     """
     folder = Path(tempfile.mkdtemp(prefix="prefenvs-replay-"))
     try:
         import_labels(source, folder / "labels.sqlite")
+        kwargs.setdefault("source", f"labels file {os.fspath(source)}")
         teacher = ReplayTeacher(folder / "labels.sqlite", **kwargs)
     except BaseException:
         shutil.rmtree(folder, ignore_errors=True)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 from typing import Literal
 
+from oracles.context import MARGIN_KEY, TRUE_REWARDS_KEY, VECTOR_REWARDS_KEY
 from oracles.errors import NoAnswerError
 from oracles.labels.store import LabelStore, StoredAnswer, UsesLabelStore
 from oracles.protocols import AnswersEveryKind
@@ -21,6 +22,8 @@ from oracles.queries import (
 __all__ = ["ReplayTeacher"]
 
 _MATCHES = ("content", "order")
+_SIMULATED_KEYS = frozenset({TRUE_REWARDS_KEY, MARGIN_KEY, VECTOR_REWARDS_KEY})
+"""Context keys only a simulated teacher's queries carry (:mod:`oracles.context`)."""
 
 
 class ReplayTeacher(AnswersEveryKind, UsesLabelStore):
@@ -49,6 +52,9 @@ class ReplayTeacher(AnswersEveryKind, UsesLabelStore):
             closed by :meth:`close`).
         teacher: replay only answers recorded by this teacher id; None for all.
         match: "content" or "order", see above.
+        source: how errors name where the answers come from; None names the store's path
+            (:func:`~oracles.labels.jsonl.replay_from_file` names the labels file, not the
+            temporary store it imports it into).
 
     Raises:
         ValueError: if ``match`` is unknown.
@@ -61,6 +67,7 @@ class ReplayTeacher(AnswersEveryKind, UsesLabelStore):
         *,
         teacher: str | None = None,
         match: Literal["content", "order"] = "content",
+        source: str | None = None,
     ):
         if match not in _MATCHES:
             raise ValueError(f"match must be one of {_MATCHES}, got {match!r}")
@@ -69,6 +76,8 @@ class ReplayTeacher(AnswersEveryKind, UsesLabelStore):
         """Teacher id whose answers are replayed; None for all."""
         self.match = match
         """How queries are matched to answers: "content" or "order"."""
+        self.source = source if source is not None else f"label store {self.store.path}"
+        """Where the answers come from, as errors name it."""
         self._last_seq = 0
         self._asked: dict[str, int] = {}
         self._given: set[int] = set()
@@ -120,7 +129,7 @@ class ReplayTeacher(AnswersEveryKind, UsesLabelStore):
         if self.match == "content":
             recorded = self.store.answers(query_id=qid, teacher=self.teacher)
             if not recorded:
-                raise NoAnswerError(self._missing(query, "no answer was recorded for it"))
+                raise NoAnswerError(self._missing(query, *self._unrecorded(query)))
             i = self._asked.get(qid, 0)
             self._asked[qid] = i + 1
             stored = recorded[min(i, len(recorded) - 1)]
@@ -153,13 +162,34 @@ class ReplayTeacher(AnswersEveryKind, UsesLabelStore):
                 self._missing(query, f"the recorded answer seq {stored.seq} does not fit it: {exc}")
             ) from exc
 
-    def _missing(self, query: Query, reason: str) -> str:
+    def _missing(self, query: Query, reason: str, remedy: str = "") -> str:
         n = self.store.count(teacher=self.teacher)
         who = "" if self.teacher is None else f" from teacher {self.teacher!r}"
         return (
             f"ReplayTeacher has no answer for {query.kind} query {query.query_id}: {reason} "
-            f"(match={self.match!r}; label store {self.store.path} holds {n} answers{who})"
+            f"(match={self.match!r}; {self.source} holds {n} answers{who}){remedy}"
         )
+
+    def _unrecorded(self, query: Query) -> tuple[str, str]:
+        """Why content matching found nothing, and the two ways out."""
+        why = (f"no recorded {query.kind} query has its content id, which covers the query's "
+               "arrays and its context, so a re-run must ask bit-identical queries")
+        if not _SIMULATED_KEYS & set(query.context):
+            answered = self.store.answers(teacher=self.teacher, limit=200)
+            for qid in dict.fromkeys(a.query_id for a in answered):
+                stored = self.store.get_query(qid)
+                keys = sorted(_SIMULATED_KEYS & set(stored.context))
+                if stored.kind == query.kind and keys:
+                    why = (f"the recorded {query.kind} queries carry a simulated teacher's true "
+                           f"rewards in their context ({', '.join(map(repr, keys))}) and this "
+                           "one carries none, so their content ids differ: the session was "
+                           "recorded with a simulated teacher, and the re-run's learner keeps "
+                           "the true rewards from a ReplayTeacher")
+                    break
+        return why, ("; either re-run the learner with share_true_reward=True (it then puts "
+                     "the true rewards into its queries as the recorded run did), or replay "
+                     "with match=\"order\" (the recorded answers in order, whatever the "
+                     "queries' content)")
 
     def __repr__(self) -> str:
         return (

@@ -142,8 +142,10 @@ def test_replay_no_answer_error(recorded):
     other = make_session(1)[2]
     with ReplayTeacher(path) as replay:
         msg = (
-            f"ReplayTeacher has no answer for comparison query {other.query_id}: no answer was "
-            f"recorded for it (match='content'; label store {path} holds 6 answers)"
+            f"ReplayTeacher has no answer for comparison query {other.query_id}: no recorded "
+            "comparison query has its content id, which covers the query's arrays and its "
+            "context, so a re-run must ask bit-identical queries (match='content'; label store "
+            f"{path} holds 6 answers); either re-run the learner with share_true_reward=True"
         )
         with pytest.raises(NoAnswerError, match=re.escape(msg)):
             replay.compare(other)
@@ -208,3 +210,29 @@ def test_recorded_session_metadata(recorded):
     with LabelStore(path, create=False) as store:
         assert store.queries(session="run-1") == make_session(0)
         assert store.teachers() == ["toy"]
+
+
+def test_replaying_a_simulated_session_by_content_names_the_cause_and_both_remedies(tmp_path):
+    """A simulated teacher's queries carry true rewards; a re-run's ReplayTeacher gets none."""
+    from oracles.labels.jsonl import export_labels, replay_from_file
+
+    rng = np.random.default_rng(0)
+    seg0, seg1 = rng.normal(size=(5, 3)), rng.normal(size=(5, 3))
+    recorded = Comparison(seg0, seg1, context={"true_rewards": [[1.0] * 5, [0.0] * 5]})
+    rerun = Comparison(seg0, seg1)  # the same segments, asked without the true rewards
+    with LabelStore(tmp_path / "run.sqlite") as store:
+        store.record_answer(recorded, ComparisonAnswer(0.0), "scripted-oracle")
+        export_labels(store, tmp_path / "labels.jsonl")
+    replay = replay_from_file(tmp_path / "labels.jsonl")
+    with pytest.raises(NoAnswerError) as info:
+        replay.compare(rerun)
+    message = str(info.value)
+    assert "no answer was recorded for it" not in message
+    assert "carry a simulated teacher's true rewards in their context ('true_rewards')" in message
+    assert "share_true_reward=True" in message and 'match="order"' in message
+    assert f"labels file {tmp_path / 'labels.jsonl'} holds 1 answers" in message
+    assert "prefenvs-replay-" not in message  # not the temporary store the user never made
+    replay.close()
+    ordered = replay_from_file(tmp_path / "labels.jsonl", match="order")  # the remedy works
+    assert ordered.compare(rerun) == ComparisonAnswer(0.0)
+    ordered.close()
