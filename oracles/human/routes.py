@@ -36,6 +36,7 @@ from werkzeug.exceptions import ClientDisconnected, HTTPException
 from oracles.errors import AlreadyAnsweredError, LabelStoreError
 from oracles.human.guards import TOKEN_HEADER, Rejected, check_request, harden
 from oracles.human.ids import check_labeller, teacher_id
+from oracles.human.objectives import objective_rows
 from oracles.human.render import (
     VIDEO_EXT,
     Renderer,
@@ -199,28 +200,14 @@ def _plotly_js() -> Path:
     return path
 
 
-def _objective_names(query: Choice | Ranking) -> list[str]:
-    k = query.options[0].objectives.shape[0]
-    names = query.context.get("objective_names")
-    if isinstance(names, list) and len(names) == k and all(isinstance(n, str) for n in names):
-        return names
-    return ["SSE", "angular", "jerk"] if k == 3 else [f"objective {i + 1}" for i in range(k)]
-
-
 def _option_rows(query: Choice | Ranking) -> list[dict[str, Any]]:
     """Per option, its objectives as (name, bar fraction or None, raw value) rows.
 
-    The bar is the option's preference-space coordinate (the objective min-max normalized over
-    the front, 0 = the front's best, 1 = its worst), which a person reads at a glance; the raw
-    value (often 1e-9 for an SSE in m^2) is shown on hover. Without coordinates only the raw
+    The bar is the option's place on the front's scale (:mod:`oracles.human.objectives`, shared
+    with the terminal); the raw value is shown on hover. Without coordinates only the raw
     value is shown.
     """
-    names = _objective_names(query)
-    rows = []
-    for opt in query.options:
-        pref = opt.preference.tolist() if opt.preference is not None else [None] * len(names)
-        rows.append({"objectives": list(zip(names, pref, opt.objectives.tolist(), strict=True))})
-    return rows
+    return [{"objectives": objective_rows(query, opt)} for opt in query.options]
 
 
 def _choice_plot_data(query: Choice | Ranking) -> dict[str, Any]:

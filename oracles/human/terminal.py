@@ -13,6 +13,7 @@ from typing import IO
 import numpy as np
 
 from oracles.human.ids import check_labeller, teacher_id
+from oracles.human.objectives import format_objectives, objective_rows
 from oracles.human.render import Renderer, ensure_media
 from oracles.queries import (
     Choice,
@@ -29,6 +30,8 @@ from oracles.queries import (
 
 __all__ = ["TerminalTeacher", "open_in_browser", "plot_choice"]
 
+_SCALE = ("each objective on the front's scale, 0 = the best option on the front, 1 = the worst "
+          "(lower is better), its raw value in brackets")
 _COMPARISON_KEYS = {"1": 0.0, "l": 0.0, "2": 1.0, "r": 1.0, "=": 0.5, "e": 0.5, "s": None}
 
 
@@ -204,16 +207,14 @@ class TerminalTeacher:
                 T, d = opt.trajectory.shape
                 title = f'"Option {i + 1}"'  # the clip's own title: one numbering
                 self._write(f"  [{i + 1}] segment of {T} steps x {d} (clip titled {title})\n")
-            else:
-                values = ", ".join(f"{v:.4g}" for v in opt.objectives)
-                self._write(f"  [{i + 1}] {values}\n")
+            else:  # named and on the front's scale, as the page shows them
+                self._write(f"  [{i + 1}] {format_objectives(objective_rows(query, opt))}\n")
         return "open/replay the clips" if shows_segments(query) else "open a plot of the options"
 
     def choose(self, query: Choice) -> ChoiceAnswer:
         """Ask for an option (1..k), or b to go back when allowed."""
         k = len(query.options)
-        what = "the segment you like best" if shows_segments(query) else \
-            "objectives (lower is better)"
+        what = "the segment you like best" if shows_segments(query) else _SCALE
         self._write(f"\nChoice {query.query_id} ({query.screen} screen), {what}:\n")
         opens = self._list_options(query)
         back = "  [b] back" if query.allow_back else ""
@@ -237,7 +238,7 @@ class TerminalTeacher:
         tied below); ties only where ``query.ties``.
         """
         k = len(query.options)
-        what = "segments" if shows_segments(query) else "options; objectives (lower is better)"
+        what = "segments" if shows_segments(query) else f"options; {_SCALE}"
         self._write(f"\nRanking {query.query_id}: order {k} {what}, best first:\n")
         opens = self._list_options(query)
         rules = ("every option" if query.complete else "at least the best option") + (

@@ -59,6 +59,9 @@ class ExecutionRecord:
     """The estimate after this execution, shape (3,)."""
     shown: list[np.ndarray] = field(default_factory=list)
     """Front indices of every screen shown since the previous execution."""
+    option: int | None = None
+    """The executed option's number on the screen it was chosen from, 1..k as the person saw
+    it (None where unknown)."""
 
 
 def run_session(env: OptionSelectionEnv, teacher: ChoiceTeacher, *, seed: int | None = None,
@@ -86,7 +89,7 @@ def run_session(env: OptionSelectionEnv, teacher: ChoiceTeacher, *, seed: int | 
             records.append(ExecutionRecord(
                 task=info["task"], execution=len(records) + 1, executed=info["executed"],
                 executed_point=front.preference[info["executed"]],
-                estimate=np.asarray(info["estimate"]), shown=shown))
+                estimate=np.asarray(info["estimate"]), shown=shown, option=answer.index + 1))
             shown = []
         shown.append(info["front_indices"])
         if terminated or truncated:
@@ -227,6 +230,7 @@ def run_option_sessions(config: OptionSessionConfig, out_dir: Path, verbose: int
                 for r in records:
                     rows.append({"presenter": presenter, "task": r.task,
                                  "execution": r.execution, "executed": r.executed,
+                                 "option": r.option,
                                  **session_scores(front.preference, r.estimate, truth),
                                  **{f"estimate_{k}": float(v) for k, v in
                                     zip("xyz", r.estimate, strict=True)},
@@ -273,6 +277,13 @@ def session_scores(front_points: np.ndarray, estimate: np.ndarray,
             "selected": selected, "best": best}
 
 
+def _executed(row: dict) -> str:
+    """``"option 2 (front point 7)"``: what the person chose, as they saw it numbered."""
+    if row.get("option") is None:
+        return f"front point {row['executed']}"
+    return f"option {row['option']} (front point {row['executed']})"
+
+
 def _write_session_summary(config: OptionSessionConfig, rows: list[dict], n_labels: int,
                            n_labellers: int, figures: list[Path], path: Path) -> None:
     if config.teacher == "simulated":
@@ -294,7 +305,9 @@ def _write_session_summary(config: OptionSessionConfig, rows: list[dict], n_labe
                   "| presenter | task | execution | estimate | truth p* | error | regret |",
                   "|---|---|---|---|---|---|---|"]
     else:
-        lines += ["| presenter | task | execution | estimate | executed option |",
+        lines += ["executed option: its number on the screen the person chose it from (1 = "
+                  "the first shown), and its point on the front.", "",
+                  "| presenter | task | execution | estimate | executed option |",
                   "|---|---|---|---|---|"]
     for r in rows:
         est = ", ".join(f"{r[f'estimate_{k}']:.3f}" for k in "xyz")
@@ -303,7 +316,7 @@ def _write_session_summary(config: OptionSessionConfig, rows: list[dict], n_labe
             tru = ", ".join(f"{r[f'truth_{k}']:.3f}" for k in "xyz")
             lines.append(f"{head}({tru}) | {r['error']:.3f} | {r['regret']:.3f} |")
         else:
-            lines.append(f"{head}{r['executed']} |")
+            lines.append(f"{head}{_executed(r)} |")
     lines += ["", "## Figures", ""] + [f"![{f.stem}]({f.name})" for f in figures] + [""]
     write_summary(path, lines)
 

@@ -56,3 +56,27 @@ def test_a_method_the_answer_route_lacks_is_405(app, method):
     assert ok.status_code == 200
     assert app.config["LABEL_STORE"].answers()[0].answer == RatingAnswer(3)
 
+
+def test_the_terminal_names_and_normalizes_objectives_as_the_page_does(tmp_path):
+    from _human_queries import choice
+
+    from oracles import ChoiceAnswer
+    from oracles.human import TerminalTeacher
+
+    out = io.StringIO()
+    teacher = TerminalTeacher(input=io.StringIO("2\n"), output=out, open_media=None)
+    query = choice()
+    assert teacher.choose(query) == ChoiceAnswer(1)
+    text = out.getvalue()
+    # option i: objectives (0.1 (i+1), 0.3 - 0.05 i, 2 + i), preference (i/2, 1 - i/2, 0.5)
+    assert "[1] SSE 0.00 (0.1), angular 1.00 (0.3), jerk 0.50 (2)\n" in text
+    assert "[3] SSE 1.00 (0.3), angular 0.00 (0.2), jerk 0.50 (4)\n" in text
+    assert "0 = the best option on the front, 1 = the worst" in text
+    # the page shows the same names and fractions
+    app = create_app(tmp_path / "page.sqlite", token=TOKEN)
+    app.config["LABEL_STORE"].add_query(query)
+    html = _client(app).get(f"/query/{query.query_id}").get_data(as_text=True)
+    app.config["LABEL_STORE"].close()
+    for name, frac in (("SSE", "0.00"), ("angular", "1.00"), ("jerk", "0.50")):
+        assert f"<td>{name}</td>" in html and f'<td class="frac">{frac}</td>' in html
+
