@@ -117,7 +117,8 @@ def _add_label_commands(sub) -> None:
         "store in a browser; each answer is committed before the page shows it saved.",
     )
     label.add_argument("--store", type=Path, required=True,
-                       help="label store (labels.sqlite; created, and said so, if missing)")
+                       help="label store (labels.sqlite; created, and said so, if missing, "
+                       "in a folder that exists)")
     label.add_argument("--host", default="127.0.0.1",
                        help="interface to bind (127.0.0.1: this machine only; another host "
                        "warns, and only the URL's token keeps the network out)")
@@ -134,7 +135,8 @@ def _add_label_commands(sub) -> None:
     export.add_argument("--teacher", default=None, help="only this teacher id's answers")
     imp = io_sub.add_parser("import", help="append the answers of a JSON Lines file to a store")
     imp.add_argument("file", metavar="FILE", help="JSONL file written by export, - for stdin")
-    imp.add_argument("--store", type=Path, required=True, help="label store (created if missing)")
+    imp.add_argument("--store", type=Path, required=True,
+                     help="label store (created if missing, in a folder that exists)")
 
 
 def _out_dir(text: str) -> Path:
@@ -160,16 +162,10 @@ def _port(text: str) -> int:
 
 def _open_store_for(command: str, path: Path):
     """Open (or create, saying so) the label store of ``label``/``labels import``."""
-    from oracles.labels.store import LabelStore
+    from oracles.labels.store import LabelStore, check_new_store
 
     existed = path.exists()
-    if not existed and not path.parent.is_dir() and command == "label":
-        from oracles.errors import LabelStoreError
-
-        raise LabelStoreError(
-            f"no label store at {path}, and its folder {path.parent} does not exist; check "
-            "the path (a learner's run folder holds labels.sqlite) or create the folder"
-        )
+    check_new_store(path, serving=command == "label")  # a missing folder: refused by both
     store = LabelStore(path)
     if not existed:
         print(f"created new store at {path}", file=sys.stderr, flush=True)
@@ -218,8 +214,12 @@ def _run_label_command(args: argparse.Namespace) -> int:
         if args.out != "-":
             print(f"wrote {n} answers to {args.out}")
         return 0
+    from oracles.labels.store import check_new_store
+
     existed = args.store.exists()  # a failed import creates no store (import_labels)
-    imported, skipped = import_labels(args.file, args.store)
+    check_new_store(args.store, serving=False)
+    imported, skipped = import_labels(args.file, args.store,
+                                      progress_bar=sys.stderr.isatty())
     if not existed:
         print(f"created new store at {args.store}", file=sys.stderr, flush=True)
     print(f"imported {imported} answers into {args.store} ({skipped} already there)")

@@ -140,6 +140,7 @@ def test_a_failed_import_creates_no_store_nor_folder(tmp_path, capsys):
     assert list(tmp_path.iterdir()) == []  # no store, no folders, no temporary file
     bad = tmp_path / "bad.jsonl"
     bad.write_text(contradictory + "\n")
+    target = tmp_path / "labels.sqlite"  # the CLI refuses a missing folder (as `label` does)
     assert main(["labels", "import", str(bad), "--store", str(target)]) == 2
     assert "contradicts line 1" in capsys.readouterr().err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.jsonl"]
@@ -151,7 +152,7 @@ def test_a_failed_import_creates_no_store_nor_folder(tmp_path, capsys):
     assert f"created new store at {target}" in capsys.readouterr().err
     with LabelStore(target) as db:
         assert len(db) == 1
-    assert [p.name for p in target.parent.iterdir()] == ["labels.sqlite"]  # temp file gone
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.jsonl", "labels.sqlite"]
 
 
 # ----------------------------------------------------------------- ReplayTeacher.remaining

@@ -37,6 +37,7 @@ live in :mod:`oracles.errors` and are importable from here as before.
 from oracles.errors import AlreadyAnsweredError, ConflictingAnswerError, DuplicateAnswerError
 from oracles.labels.store.label_store import LabelStore
 from oracles.labels.store.label_store import UsesLabelStore as UsesLabelStore  # for teachers
+from oracles.labels.store.label_store import check_new_store as check_new_store  # the CLI
 from oracles.labels.store.label_store import check_store_parent as check_store_parent  # jsonl
 from oracles.labels.store.reads import StoredAnswer
 from oracles.labels.store.tables import SCHEMA_VERSION

@@ -9,13 +9,14 @@ from __future__ import annotations
 import os
 import sqlite3
 import threading
+from glob import escape as glob_escape
 from pathlib import Path
 
 from oracles.errors import LabelStoreError
 from oracles.labels.store.tables import prepare
 from oracles.labels.store.writes import StoreWrites
 
-__all__ = ["LabelStore", "UsesLabelStore", "check_store_parent"]
+__all__ = ["LabelStore", "UsesLabelStore", "check_new_store", "check_store_parent"]
 
 
 class LabelStore(StoreWrites):
@@ -126,6 +127,46 @@ def check_store_parent(path: Path) -> None:
                     f"cannot use label store {path}: its parent {parent} is a file, not a folder"
                 )
             break
+
+
+def check_new_store(path: Path, *, serving: bool, limit: int = 20) -> None:
+    """Refuse a store path that does not exist where a person typed it (``prefenvs label``).
+
+    A missing store whose folder does not exist either is a mistyped path: refused (neither
+    ``label`` nor ``labels import`` makes folders). A missing store to serve (``serving``)
+    whose folder holds stores of the same name in its sub-folders is one level too high (a
+    cup-and-ball study keeps one store per run, ``runs/<condition>_<i>/labels.sqlite``):
+    refused, listing them (one and two levels down). Nothing is checked for a path that
+    exists.
+
+    Args:
+        path: the store path given.
+        serving: True for the labelling page (an empty new store would serve an empty page).
+        limit: most stores listed.
+
+    Raises:
+        LabelStoreError: naming the path and what to give instead.
+    """
+    check_store_parent(path)  # a folder, or under a file
+    if path.exists():
+        return
+    if not path.parent.is_dir():
+        raise LabelStoreError(
+            f"no label store at {path}, and its folder {path.parent} does not exist; check "
+            "the path (a learner's run folder holds labels.sqlite) or create the folder"
+        )
+    if not serving:
+        return
+    name = glob_escape(path.name)  # one or two levels down: runs/<condition>_<i>/labels.sqlite
+    below = sorted(p for pattern in (f"*/{name}", f"*/*/{name}")
+                   for p in path.parent.glob(pattern) if p.is_file())
+    if below:
+        shown = "\n  ".join(str(p) for p in below[:limit])
+        more = f"\n  ... and {len(below) - limit} more" if len(below) > limit else ""
+        raise LabelStoreError(
+            f"no label store at {path}, but {len(below)} store(s) below {path.parent} (one per "
+            f"run); serve one of them with --store:\n  {shown}{more}"
+        )
 
 
 class UsesLabelStore:

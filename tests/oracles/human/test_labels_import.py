@@ -134,7 +134,10 @@ def test_cli_export_to_a_folder_and_import_under_a_file_are_clear_errors(tmp_pat
     under_a_file = tmp_path / "file" / "x.sqlite"
     assert main(["labels", "import", str(good), "--store", str(under_a_file)]) == 2
     assert "its parent" in capsys.readouterr().err
-    new = tmp_path / "new" / "x.sqlite"
+    new = tmp_path / "new" / "x.sqlite"  # a missing folder: refused, as `label` refuses it
+    assert main(["labels", "import", str(good), "--store", str(new)]) == 2
+    assert "its folder" in capsys.readouterr().err and not new.parent.exists()
+    new.parent.mkdir()
     assert main(["labels", "import", str(good), "--store", str(new)]) == 0
     out = capsys.readouterr()
     assert f"created new store at {new}" in out.err and "imported 3 answers" in out.out

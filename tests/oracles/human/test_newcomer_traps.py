@@ -80,3 +80,33 @@ def test_the_terminal_names_and_normalizes_objectives_as_the_page_does(tmp_path)
     for name, frac in (("SSE", "0.00"), ("angular", "1.00"), ("jerk", "0.50")):
         assert f"<td>{name}</td>" in html and f'<td class="frac">{frac}</td>' in html
 
+
+def test_label_on_a_study_folder_lists_the_per_run_stores_instead_of_serving_nothing(
+        tmp_path, capsys):
+    from prefenvs.experiments.cli import main
+
+    study = tmp_path / "runs" / "cup"
+    for run in ("preference_0", "rating_1"):
+        (study / "runs" / run).mkdir(parents=True)
+        LabelStore(study / "runs" / run / "labels.sqlite").close()
+    assert main(["label", "--store", str(study / "labels.sqlite"), "--port", "0"]) == 2
+    err = capsys.readouterr().err
+    assert "created new store" not in err and not (study / "labels.sqlite").exists()
+    assert "2 store(s) below" in err and "serve one of them with --store" in err
+    assert str(study / "runs" / "preference_0" / "labels.sqlite") in err
+    assert str(study / "runs" / "rating_1" / "labels.sqlite") in err
+
+
+def test_label_and_labels_import_agree_on_a_missing_folder(tmp_path, capsys):
+    from prefenvs.experiments.cli import main
+
+    src = tmp_path / "in.jsonl"
+    src.write_text(LabelRecord(1, "human:a", 1.0, rating(), RatingAnswer(3)).to_line() + "\n")
+    missing = tmp_path / "typo" / "labels.sqlite"
+    assert main(["labels", "import", str(src), "--store", str(missing)]) == 2
+    import_err = capsys.readouterr().err
+    assert main(["label", "--store", str(missing), "--port", "0"]) == 2
+    label_err = capsys.readouterr().err
+    for err in (import_err, label_err):
+        assert f"its folder {missing.parent} does not exist" in err
+    assert not missing.parent.exists()
