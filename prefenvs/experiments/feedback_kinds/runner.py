@@ -353,6 +353,16 @@ def _budget_lines(rows: list[dict[str, Any]], config: FeedbackKindsConfig,
     return lines
 
 
+def teacher_description(config: FeedbackKindsConfig) -> str:
+    """Who answered the run's queries, as its summary says it (``answered_by``)."""
+    if config.answered_by == "web":
+        return "people at the labelling page (each answer recorded with its labeller id)"
+    if config.answered_by == "terminal":
+        return f"a person at the terminal (labeller `human:{config.labeller}`)"
+    return (f"scripted `{config.teacher.preset}` for every segment kind (MOSAIC's "
+            "multi-objective teacher for text)")
+
+
 def run_feedback_kinds(config: FeedbackKindsConfig, out_dir: str | Path, verbose: int = 1
                        ) -> Path:
     """Run every (task, kind, budget, seed) and write the run folder; returns it.
@@ -421,9 +431,8 @@ def run_feedback_kinds(config: FeedbackKindsConfig, out_dir: str | Path, verbose
         + f"; seeds {config.seeds}; "
         f"{config.total_timesteps} env steps per run, the same "
         f"{'PPO' if config.learner == 'prefppo' else 'SAC'}",
-        f"- teacher: scripted `{config.teacher.preset}` for every segment kind (MOSAIC's "
-        f"multi-objective teacher for text); {config.feedback_k} segments per choice or "
-        f"ranking, {config.rating_classes} rating classes",
+        f"- teacher: {teacher_description(config)}; {config.feedback_k} segments per choice "
+        f"or ranking, {config.rating_classes} rating classes",
         "- modelled seconds per answer: " + ", ".join(
             f"{t.env_id}: " + ", ".join(
                 f"{k} {query_seconds(k, config.feedback_k, watch[t.env_id], config.times):.1f}"

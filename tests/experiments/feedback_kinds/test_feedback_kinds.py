@@ -100,6 +100,9 @@ def test_a_person_at_the_terminal_answers_every_segment_kind(tmp_path, monkeypat
     assert [a.answer for a in answers] == [RatingAnswer(2)] * 4 + [ChoiceAnswer(2)] * 4 + [
         RankingAnswer(tiers=[[2], [0], [1]])] * 4
     assert set(measured_seconds(out / "labels.sqlite")) == {"rating", "choice", "ranking"}
+    summary = (out / "summary.md").read_text()  # says who answered, not the scripted preset
+    assert "a person at the terminal (labeller `human:erin`)" in summary
+    assert "scripted" not in summary.split("- teacher:")[1].splitlines()[0]
     with pytest.raises(ValueError, match="people answer one run at a time"):
         FeedbackKindsConfig.model_validate({**config.model_dump(), "workers": 2})
 
