@@ -34,6 +34,8 @@ re-exported here):
 - :mod:`~agents.common.reward_models.feedback`: :class:`SegmentFeedback`, answers as arrays;
 - :mod:`~agents.common.reward_models.precision`: float32 or bfloat16 training arithmetic;
 - :mod:`~agents.common.reward_models.ensemble`: :class:`RewardEnsemble`;
+- :mod:`~agents.common.reward_models.batched`: the members' layers stacked for one pass over
+  all of them (``member_pass="batched"``, :data:`MEMBER_PASSES`);
 - :mod:`~agents.common.reward_models.stopping`: :class:`TrainResult`, the validation split and
   early stopping;
 - :mod:`~agents.common.reward_models.training`: the epoch loop both fits share;
@@ -50,6 +52,8 @@ import numpy as np  # noqa: F401 (typing.get_type_hints(SegmentFeedback) looks `
 
 # names outside __all__ (the one-module list, unchanged) are re-exported with ``as``
 from agents.common.kinds import FEEDBACK_KINDS
+from agents.common.reward_models.batched import MEMBER_PASSES as MEMBER_PASSES
+from agents.common.reward_models.batched import MemberPass as MemberPass
 from agents.common.reward_models.ensemble import SMALL_BATCH as SMALL_BATCH
 from agents.common.reward_models.ensemble import LeadingColumns, RewardEnsemble
 from agents.common.reward_models.feedback import FEEDBACK_LOSSES, SegmentFeedback

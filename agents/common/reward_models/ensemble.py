@@ -16,6 +16,13 @@ import torch as th
 from stable_baselines3.common.torch_layers import create_mlp
 from torch import nn
 
+from agents.common.reward_models.batched import (
+    MEMBER_PASSES,
+    MemberPass,
+    StackedLayer,
+    stack_layers,
+    stacked_forward,
+)
 from agents.common.reward_models.feedback import SegmentFeedback
 from agents.common.reward_models.precision import Precision, resolve_precision, training_autocast
 from agents.common.reward_models.stopping import TrainResult
@@ -64,10 +71,19 @@ class RewardEnsemble:
         input_columns: read only the first ``input_columns`` entries of each row (rows still
             have width ``input_dim``); e.g. ``obs_dim`` for a reward of the observation alone
             when rows are (observation, action). None (default) reads the whole row.
+        member_pass: how a training step runs the members. "sequential" (default): one after
+            another, each its own layers. "batched": all in one pass, each linear layer's
+            weights stacked over members (:mod:`agents.common.reward_models.batched`). Each
+            member still has its own initial weights and draws its own minibatches, in the
+            same order, and the same Adam steps the same parameters: a batched fit equals the
+            sequential one to float32 rounding (the batched matrix products sum in another
+            order), not bit for bit. Weights, optimizer state and ``state_dict`` keys are the
+            same either way, so a model saved by one loads into the other. Predictions do not
+            depend on it.
 
     Raises:
-        ValueError: for a non-positive ``input_dim`` or ``n_members``, or ``input_columns``
-            outside 1..input_dim.
+        ValueError: for a non-positive ``input_dim`` or ``n_members``, ``input_columns``
+            outside 1..input_dim, or a ``member_pass`` outside :data:`MEMBER_PASSES`.
     """
 
     def __init__(
@@ -82,6 +98,7 @@ class RewardEnsemble:
         device: th.device | str = "cpu",
         seed: int | None = None,
         input_columns: int | None = None,
+        member_pass: MemberPass = "sequential",
     ):
         if int(input_dim) < 1:
             raise ValueError(f"input_dim must be >= 1, got {input_dim}")
@@ -92,6 +109,8 @@ class RewardEnsemble:
             raise ValueError(f"n_members must be >= 1, got {n_members}")
         if lr <= 0:
             raise ValueError(f"lr must be > 0, got {lr}")
+        if member_pass not in MEMBER_PASSES:
+            raise ValueError(f"member_pass must be one of {MEMBER_PASSES}, got {member_pass!r}")
         self.input_dim = int(input_dim)
         """Width D of an input row."""
         self.input_columns = None if input_columns is None else int(input_columns)
@@ -112,6 +131,8 @@ class RewardEnsemble:
         """The ``precision`` argument ("auto", "float32" or "bfloat16")."""
         self.train_dtype = resolve_precision(precision, self.device)
         """Arithmetic the training passes use here: "float32" or "bfloat16"."""
+        self.member_pass: MemberPass = member_pass
+        """How a training step runs the members: "sequential" or "batched"."""
         gen = None if seed is None else th.Generator().manual_seed(seed)
         self.rng = np.random.default_rng(seed)
         """Shuffles minibatches."""
@@ -142,7 +163,7 @@ class RewardEnsemble:
         """Adam over all members' parameters."""
         self._stack_key: tuple[tuple[int, int, int], ...] | None = None
         self._param_owners: tuple[tuple[nn.Module, ...], list[nn.Module]] | None = None
-        self._stack: list[tuple[th.Tensor, th.Tensor] | nn.Module] | None = None
+        self._stack: list[StackedLayer] | None = None
 
     # ------------------------------------------------------------------------------ predicting
     def forward(self, x: th.Tensor) -> th.Tensor:
@@ -191,7 +212,7 @@ class RewardEnsemble:
         out = out.reshape((self.n_members, *lead))
         return out if members else out.mean(axis=0)
 
-    def _stacked_layers(self) -> list[tuple[th.Tensor, th.Tensor] | nn.Module] | None:
+    def _stacked_layers(self) -> list[StackedLayer] | None:
         """The members' layers stacked for one batched pass, rebuilt when a weight changed.
 
         (An optimizer that writes weights without bumping their version, such as fused Adam,
@@ -215,17 +236,8 @@ class RewardEnsemble:
         )
         if self._stack_key == key:
             return self._stack
-        layers: list[tuple[th.Tensor, th.Tensor] | nn.Module] | None = []
-        for parts in zip(*self.members, strict=True):
-            if isinstance(parts[0], nn.Linear):
-                weights = th.stack([lin.weight.detach().T for lin in parts]).contiguous()
-                biases = th.stack([lin.bias.detach() for lin in parts])[:, None, :]
-                layers.append((weights, biases.contiguous()))
-            elif any(True for _ in parts[0].parameters()):
-                layers = None
-                break
-            else:
-                layers.append(parts[0])
+        with th.no_grad():
+            layers = stack_layers(self.members)
         self._stack_key, self._stack = key, layers
         return layers
 
@@ -234,6 +246,10 @@ class RewardEnsemble:
         # never carry a cache into a copy
         state["_stack_key"], state["_stack"], state["_param_owners"] = None, None, None
         return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        state.setdefault("member_pass", "sequential")  # pickled before the option existed
+        self.__dict__.update(state)
 
     def _predict_small(self, rows: np.ndarray) -> np.ndarray:
         """Per-member rewards (M, N) of a few rows in one batched pass over all members.
@@ -246,10 +262,7 @@ class RewardEnsemble:
             h = th.as_tensor(rows, device=self.device)
             if layers is None:
                 return self.forward(h).cpu().numpy()
-            h = h.expand(self.n_members, -1, -1)
-            for layer in layers:
-                h = th.baddbmm(layer[1], h, layer[0]) if isinstance(layer, tuple) else layer(h)
-            return h[..., 0].cpu().numpy()
+            return stacked_forward(layers, h.expand(self.n_members, -1, -1))[..., 0].cpu().numpy()
 
     def segment_returns(self, segments: np.ndarray) -> np.ndarray:
         """Per-member predicted returns (sums over time) of segments.
@@ -286,6 +299,33 @@ class RewardEnsemble:
         with training_autocast(self.train_dtype, self.device):
             out = net(rows)
         return out.squeeze(-1).float()
+
+    def _stacked_step_rewards(self, rows: Sequence[th.Tensor]) -> list[th.Tensor]:
+        """Every member's per-step rewards of its own rows, one pass over all members each.
+
+        Args:
+            rows: tensors of shape (M, ..., D), row block m for member m (e.g. (M, B, S, T, D):
+                each member's minibatch of segments); one pass per tensor, with the members'
+                weights stacked once.
+
+        Returns:
+            One float32 tensor per entry of ``rows``, its shape without the last axis, with
+            gradients into every member's parameters.
+
+        Raises:
+            RuntimeError: where a member has a layer with parameters other than ``nn.Linear``.
+        """
+        layers = stack_layers(self.members)
+        if layers is None:
+            raise RuntimeError("member_pass='batched' needs members of nn.Linear layers and "
+                               "parameter-free layers only; use member_pass='sequential'")
+        out = []
+        with training_autocast(self.train_dtype, self.device):
+            for r in rows:
+                flat = r.reshape(self.n_members, -1, self.input_dim)
+                steps = stacked_forward(layers, flat, output_as_sum=True)[..., 0]
+                out.append(steps.reshape(r.shape[:-1]))
+        return [steps.float() for steps in out]
 
     def train(
         self,
@@ -422,6 +462,7 @@ class RewardEnsemble:
             "lr": self.lr,
             "precision": self.precision,
             "input_columns": self.input_columns,
+            "member_pass": self.member_pass,
         }
 
     def save(self, path: str | os.PathLike[str]) -> None:
@@ -454,5 +495,6 @@ class RewardEnsemble:
             f"RewardEnsemble(input_dim={self.input_dim}, n_members={self.n_members}, "
             f"hidden_sizes={self.hidden_sizes}"
             + ("" if self.input_columns is None else f", input_columns={self.input_columns}")
+            + ("" if self.member_pass == "sequential" else f", member_pass={self.member_pass!r}")
             + ")"
         )

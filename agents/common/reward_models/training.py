@@ -12,12 +12,17 @@ loss is comes from an :class:`Epochs`:
 
 Every random draw comes from the ensemble's ``rng``, in this order: the validation split (once,
 when the epochs are made), then each epoch's permutations (:meth:`Epochs.shuffle`).
+
+A minibatch runs the members one after another (``member_pass="sequential"``) or all in one
+pass over their stacked weights ("batched"); the draws, the loss terms and their order, and
+the tallies are the same either way. Stopping is the ensemble's, not a member's: every member
+trains for the same epochs and steps, so no member has to be masked in a batched pass.
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from typing import Protocol
 
 import numpy as np
@@ -60,12 +65,17 @@ class Trainable(Protocol):
     """M."""
     device: th.device
     """Where the members' weights are."""
+    member_pass: str
+    """"sequential" (each member its own pass) or "batched" (all in one)."""
 
     def _check_rows(self, x: np.ndarray, name: str = "x") -> np.ndarray:
         """``x`` as float32 of shape (..., D); ValueError naming ``name`` for another width."""
 
     def _step_rewards(self, net: nn.Module, rows: th.Tensor) -> th.Tensor:
         """One member's per-step rewards of segments (B, T, D) -> (B, T), float32."""
+
+    def _stacked_step_rewards(self, rows: Sequence[th.Tensor]) -> list[th.Tensor]:
+        """All members' per-step rewards in one pass: each (M, ..., D) -> (M, ...), float32."""
 
     def segment_returns(self, segments: np.ndarray) -> np.ndarray:
         """Per-member returns (M, B) of segments (B, T, D), float32, without gradients."""
@@ -216,14 +226,25 @@ class PairEpochs(Epochs):
         self.seen_strict = np.zeros(M)
         self.seen = 0
 
+    def _member_steps(self, idx: th.Tensor) -> Iterable[tuple[th.Tensor, th.Tensor]]:
+        """Each member's per-step rewards (b, T) of its first and second segments, in order.
+
+        ``idx``: the minibatch's pair indices per member, shape (M, b).
+        """
+        model = self.model
+        if model.member_pass == "batched":
+            steps0, steps1 = model._stacked_step_rewards([self.t0[idx], self.t1[idx]])
+            return zip(steps0, steps1, strict=True)
+        return ((model._step_rewards(net, self.t0[idx[m]]),
+                 model._step_rewards(net, self.t1[idx[m]]))
+                for m, net in enumerate(model.members))
+
     def losses(self, step: int) -> list[th.Tensor]:
         start = step * self.batch_size
         idx = th.as_tensor(self.perms[:, start : start + self.batch_size],
                            device=self.model.device)
         losses = []
-        for m, net in enumerate(self.model.members):
-            steps0 = self.model._step_rewards(net, self.t0[idx[m]])
-            steps1 = self.model._step_rewards(net, self.t1[idx[m]])
+        for m, (steps0, steps1) in enumerate(self._member_steps(idx)):
             r0, r1 = steps0.sum(-1), steps1.sum(-1)
             target = self.tmu[idx[m]]
             loss = bradley_terry_loss(r0, r1, target)
@@ -345,13 +366,28 @@ class FeedbackEpochs(Epochs):
             self.orders.append(order if split is None else split[0][order])
         self.loss_sum, self.good, self.total, self.done = 0.0, 0.0, 0.0, 0
 
+    def _member_returns(self, indices: list[th.Tensor]) -> Iterable[list[th.Tensor]]:
+        """Each member's returns (b, S) of its minibatch of every set, member after member.
+
+        ``indices``: each set's answer indices of the minibatch per member, shape (M, b).
+        """
+        model = self.model
+        if model.member_pass == "batched":  # every member's rows of every set in one pass
+            stacked = model._stacked_step_rewards(
+                [segs[idx] for (_, segs, _, _), idx in zip(self.data, indices, strict=True)])
+            return ([steps[m].sum(-1) for steps in stacked] for m in range(model.n_members))
+        return ([model._step_rewards(net, segs[idx[m]]).sum(-1)
+                 for (_, segs, _, _), idx in zip(self.data, indices, strict=True)]
+                for m, net in enumerate(model.members))
+
     def losses(self, step: int) -> list[th.Tensor]:
+        indices = [th.as_tensor(order[:, step * b:(step + 1) * b], device=self.model.device)
+                   for order, b in zip(self.orders, self.per_step, strict=True)]
         losses = []
-        for m, net in enumerate(self.model.members):
-            for (fb, segs, labels, ranked), order, b in zip(self.data, self.orders,
-                                                             self.per_step, strict=True):
-                idx = th.as_tensor(order[m, step * b:(step + 1) * b], device=self.model.device)
-                returns = self.model._step_rewards(net, segs[idx]).sum(-1)  # (b, S)
+        for m, returns_m in enumerate(self._member_returns(indices)):
+            for (fb, _, labels, ranked), idx_k, returns in zip(self.data, indices, returns_m,
+                                                                strict=True):
+                idx = idx_k[m]
                 loss, g, t = _feedback_terms(fb, returns, labels[idx],
                                              None if ranked is None else ranked[idx])
                 losses.append(loss)
