@@ -199,3 +199,25 @@ def test_batched_bfloat16_fits_as_sequential_does(answers):
                                         max_epochs=3, target_accuracy=1.1)
     assert fits["batched"].minibatches == fits["sequential"].minibatches
     assert fits["batched"].loss == pytest.approx(fits["sequential"].loss, abs=0.02)
+
+
+def test_mosaic_highlight_fit_batched_equals_sequential(answers):
+    """MOSAIC's ensembles take member_pass through their keywords; L_MOSAIC fits agree."""
+    from agents.mosaic.reward import MultiObjectiveReward, train_with_highlights
+
+    segs, mu = answers["comparison"].segments[:64], answers["comparison"].labels[:64]
+    mask = np.zeros((64, 2, 2, T), np.float32)
+    mask[:, 0, 0, :3] = 1.0  # the first three steps of the first segment highlighted good
+    counts = np.zeros((64, 2), np.float32)
+    counts[:, 0] = 1.0
+    fits = []
+    for member_pass in MEMBER_PASSES:
+        reward = MultiObjectiveReward(D, 2, seed=0, hidden_sizes=(8,), precision="float32",
+                                      member_pass=member_pass)
+        ensemble = reward.ensembles[1]
+        assert ensemble.member_pass == member_pass
+        ensemble.optimizer = torch.optim.SGD(ensemble.members.parameters(), lr=SGD_LR)
+        fits.append((ensemble, train_with_highlights(ensemble, segs[:, 0], segs[:, 1], mu, mask,
+                                                     counts, batch_size=32, max_epochs=4,
+                                                     target_accuracy=1.1)))
+    _check_outcome(answers, fits[0], fits[1], loss_tol=1e-5, param_tol=1e-5)
