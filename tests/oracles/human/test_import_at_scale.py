@@ -50,7 +50,10 @@ def test_the_progress_bar_shows_on_stderr(tmp_path, capsys):
 
 
 _SLOW_IMPORT = """
-import sys
+import signal, sys
+# as from a terminal: a suite started under nohup would hand its SIGHUP's SIG_IGN down, and an
+# import respects an ignored signal (it keeps going, as nohup asks)
+signal.signal(signal.SIGHUP, signal.SIG_DFL); signal.signal(signal.SIGTERM, signal.SIG_DFL)
 from oracles.labels import jsonl
 real = jsonl._encoded
 def slow(line, where):
