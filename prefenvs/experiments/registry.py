@@ -31,6 +31,7 @@ EXPERIMENT_MODULES: list[str] = [
     "prefenvs.experiments.preference_analysis",
     "prefenvs.experiments.feedback_kinds",
     "prefenvs.experiments.reward_learning",
+    "prefenvs.experiments.mosaic_rewards",
 ]
 """Modules that register experiment kinds; later features append theirs here."""
 

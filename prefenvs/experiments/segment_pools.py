@@ -1,12 +1,12 @@
-"""Kept for old imports; the module is :mod:`prefenvs.experiments.reward_learning.pools` now.
+"""Kept for old imports; the module is :mod:`prefenvs.experiments.common.segment_pools` now.
 
 ``from prefenvs.experiments.segment_pools import ...`` keep working
 through 0.2; the release after next (0.3) removes this module: import from
-``prefenvs.experiments.reward_learning.pools``.
+``prefenvs.experiments.common.segment_pools``.
 """
 
-from prefenvs.experiments.reward_learning.pools import *  # noqa: F403
-from prefenvs.experiments.reward_learning.pools import (
+from prefenvs.experiments.common.segment_pools import *  # noqa: F403
+from prefenvs.experiments.common.segment_pools import (
     POOL_KEYS,
     TRANSITION_REWARDS,
     BehaviourConfig,

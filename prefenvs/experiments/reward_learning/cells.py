@@ -19,74 +19,20 @@ from typing import Any
 import numpy as np
 
 from prefenvs.experiments.common.person_time import query_seconds
+from prefenvs.experiments.common.reward_scores import Scorer, pair_accuracy, segment_rows
+from prefenvs.experiments.common.segment_pools import watch_seconds
 from prefenvs.experiments.reward_learning.config import (
     TEXT_TEACHERS,
-    EpicSettings,
     RewardLearningConfig,
     RewardTaskConfig,
 )
-from prefenvs.experiments.reward_learning.pools import make_env, transition_reward
+from prefenvs.experiments.reward_learning.pools import transition_reward
 from prefenvs.experiments.reward_learning.report import KINDS, METRICS
 
 __all__ = ["FIT_ORDER", "fit_cell", "ladder", "pair_accuracy", "watch_seconds"]
 
-def pair_accuracy(pred: np.ndarray, true: np.ndarray) -> float:
-    """Share of pairs (i < j) with different true returns whose predicted order is right.
-
-    Ties in the prediction count half.
-    """
-    dt = np.sign(true[:, None] - true[None, :])
-    dp = np.sign(pred[:, None] - pred[None, :])
-    upper = np.triu(np.ones_like(dt, dtype=bool), 1) & (dt != 0)
-    if not upper.any():
-        return math.nan
-    agree = np.where(dp == 0, 0.5, (dp == dt).astype(float))
-    return float(agree[upper].mean())
-
-
-def _rows(pool: dict[str, np.ndarray]) -> np.ndarray:
-    """(N, T, O + A) float32 reward-model inputs: observation and action of each step."""
-    return np.concatenate([pool["obs"], pool["actions"]], axis=-1).astype(np.float32)
-
-
-class _Scorer:
-    """The held-out pool's scores of one reward model (EPIC's samples drawn once per task)."""
-
-    def __init__(self, held: dict[str, np.ndarray], true_fn: Any, epic: EpicSettings,
-                 seed: int) -> None:
-        self.rows = _rows(held)
-        self.true_returns = held["rewards"].sum(axis=1)
-        self.true_fn = true_fn
-        self.epic = epic
-        rng = np.random.default_rng([seed, 7])
-        flat = {k: held[k].reshape(-1, held[k].shape[-1]) for k in ("obs", "actions",
-                                                                    "next_obs")}
-        n = len(flat["obs"])
-        pick = rng.choice(n, min(epic.transitions, n), replace=False)
-        self.transitions = tuple(flat[k][pick] for k in ("obs", "actions", "next_obs"))
-        self.mean_states = flat["obs"][rng.choice(n, epic.mean_samples)]
-        self.mean_actions = flat["actions"][rng.choice(n, epic.mean_samples)]
-        self.seed = seed
-
-    def __call__(self, model: Any) -> dict[str, float]:
-        from scipy.stats import spearmanr
-
-        from agents.common.epic import epic_distance
-
-        pred = model.segment_returns(self.rows).mean(axis=0)
-        out = {"pair_accuracy": pair_accuracy(pred, self.true_returns),
-               "spearman": float(spearmanr(pred, self.true_returns).statistic)
-               if np.ptp(pred) > 0 else math.nan, "epic": math.nan}
-        if self.true_fn is not None:
-            def learned(s: np.ndarray, a: np.ndarray, s2: np.ndarray) -> np.ndarray:
-                return model.predict(np.concatenate([s, a], axis=1).astype(np.float32))
-            try:
-                out["epic"] = epic_distance(learned, self.true_fn, *self.transitions,
-                                            self.mean_states, self.mean_actions,
-                                            self.epic.gamma, self.seed)
-            except ValueError:  # a constant learned reward: EPIC is undefined
-                pass
-        return out
+_Scorer = Scorer  # the names this module had before they moved to common/reward_scores.py
+_rows = segment_rows
 
 
 # ------------------------------------------------------------------------------ one cell
@@ -138,16 +84,6 @@ def _feedback(kind: str, rows: np.ndarray, idx: np.ndarray, labels: list[Any],
 
 def _cell_name(task: str, teacher: str, kind: str, seed: int) -> str:
     return f"{task.replace('/', '_')}_{teacher}_{kind}_seed{seed}"
-
-
-def watch_seconds(task: RewardTaskConfig, T: int) -> float:
-    """Seconds a person watches a segment of T steps: ``seconds_per_step`` or the env's dt."""
-    if task.seconds_per_step is not None:
-        return task.seconds_per_step * T
-    env = make_env(task.env_id, task.weights, task.env_kwargs, task.env_imports)
-    dt = float(getattr(env.unwrapped, "dt", 0.05) or 0.05)
-    env.close()
-    return dt * T
 
 
 def ladder(config: RewardLearningConfig, kind: str, seconds_per_answer: float

@@ -1,0 +1,109 @@
+"""The ``mosaic_rewards`` run: every cell, its tests and table, then the replication.
+
+``prefenvs run configs/mosaic_rewards.yaml --out DIR`` writes ``config.yaml``, ``pools/``
+(unless ``cache_dir``), ``cells/`` (one JSON per (task, teacher, seed), read back by a re-run),
+``metrics.csv``, ``tests.csv``, ``table.md`` and ``summary.md``; with ``replication`` the
+held-out seeds and pools run into ``replication/`` (the same files) and every claim of the
+primary is checked there (``replication_claims.csv``, ``replication_claims.md``).
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+from prefenvs.experiments.claims import check_claims, claim_lines, seed_span
+from prefenvs.experiments.common.segment_pools import load_pool, watch_seconds
+from prefenvs.experiments.mosaic_rewards.cells import fit_cell
+from prefenvs.experiments.mosaic_rewards.config import MosaicRewardsConfig
+from prefenvs.experiments.mosaic_rewards.report import (
+    CLAIMS_FIELDS,
+    FIELDS,
+    TEST_FIELDS,
+    TEST_KEYS,
+    claims_table,
+    conclusions,
+    mosaic_rewards_table,
+    paired_tests,
+)
+from prefenvs.experiments.runs import map_runs, start_run_folder, write_csv, write_summary
+
+__all__ = ["run_cells", "run_mosaic_rewards"]
+
+
+def run_cells(config: MosaicRewardsConfig, out: Path, verbose: int = 0
+              ) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    """Fit every (task, teacher, seed) of ``config`` into ``out``; write metrics, tests, table.
+
+    Returns:
+        ``(rows, tests)``.
+    """
+    import torch as th
+
+    th.set_num_threads(config.torch_threads)  # the pools' SAC runs here
+    data = config.model_dump(mode="json")
+    cache = Path(config.cache_dir) if config.cache_dir else out / "pools"
+    pools: dict[tuple[int, int], str] = {}
+    watch = []
+    for ti, task in enumerate(config.tasks):
+        for pool_seed in config.pool_seeds:
+            _, _, path = load_pool(cache, task.env_id, task.behaviours,
+                                   config.pool.model_copy(update={"seed": pool_seed}),
+                                   weights=task.weights, env_kwargs=task.env_kwargs,
+                                   env_imports=task.env_imports)
+            pools[ti, pool_seed] = str(path)
+        watch.append(watch_seconds(task, config.pool.segment_len))
+    jobs = [(data, ti, teacher, seed, str(out), pools[ti, config.pool_of(seed)], watch[ti])
+            for seed in config.seeds for ti in range(len(config.tasks))
+            for teacher in config.teachers]  # seeds outermost: a stopped run holds whole seeds
+    rows = [r for cell in map_runs(fit_cell, jobs, config.workers,
+                                   progress="cells" if verbose >= 1 else None) for r in cell]
+    write_csv(out / "metrics.csv", rows, FIELDS)
+    tests = paired_tests(rows, config.alpha, config.effect_of_interest, config.family)
+    write_csv(out / "tests.csv", tests, TEST_FIELDS)
+    (out / "table.md").write_text(mosaic_rewards_table(rows, tests, config.family[0]))
+    return rows, tests
+
+
+def run_mosaic_rewards(config: MosaicRewardsConfig, out_dir: str | Path, verbose: int = 1
+                       ) -> Path:
+    """Run the primary cells, then the replication; write the run folder and return it."""
+    out = start_run_folder(out_dir, config)
+    start = time.perf_counter()
+    rows, tests = run_cells(config, out, verbose)
+    primary = [t for t in tests if t["family"] == "primary"]
+    undecided = sum(t["verdict"] == "undecided" for t in primary)
+    checks: list[str] = []
+    if config.replication is not None:
+        rep = config.replication
+        pools = rep.pool_seeds if rep.pool_seeds is not None else config.pool_seeds
+        held = config.model_copy(update={"seeds": rep.seeds, "pool_seeds": pools,
+                                         "replication": None})
+        folder = out / "replication"
+        _, rep_tests = run_cells(held, start_run_folder(folder, held), verbose)
+        claims = check_claims(tests, rep_tests, TEST_KEYS)
+        write_csv(out / "replication_claims.csv", claims, CLAIMS_FIELDS)
+        (out / "replication_claims.md").write_text(claims_table(claims, config.family[0])
+                                                   + "\n")
+        what = f"on the held-out seeds {seed_span(rep.seeds)} and pools {pools}"
+        checks = ["## Replication", "", *claim_lines(
+            [c for c in claims if c["metric"] in config.family], what, undecided), ""]
+    cell_s = [r["fit_seconds"] for r in rows]
+    lines = [
+        "# MOSAIC's rewards on fixed segment pools (tier 1)", "",
+        f"- tasks {[(t.env_id, t.weights) for t in config.tasks]}; teachers {config.teachers};"
+        f" conditions {config.conditions}; budgets {config.budgets} answers and "
+        f"{config.person_minutes} person-minutes; seeds {seed_span(config.seeds)} "
+        f"(n = {len(config.seeds)}) over pools {config.pool_seeds}",
+        f"- tests: paired t by seed of {len(primary)} contrasts in one Holm family (metrics "
+        f"{config.family}), alpha {config.alpha}, smallest differences of interest "
+        f"{config.effect_of_interest} (TOST)",
+        f"- wall time {time.perf_counter() - start:.0f} s; one fit took "
+        f"{min(cell_s, default=0):.2f}-{max(cell_s, default=0):.2f} s", "",
+        "## Conclusions", "", *conclusions(tests, config.family[0]), "", *checks,
+        "## Table", "", (out / "table.md").read_text(), ""]
+    write_summary(out / "summary.md", lines)
+    if verbose >= 1:
+        print(f"mosaic rewards: results in {out}")
+    return out
