@@ -36,7 +36,7 @@ from prefenvs.experiments.mosaic_rewards.config import (
 )
 
 __all__ = ["CombinedReward", "ParsedTexts", "PoolEnv", "fit_cell", "importance", "ladder",
-           "omega_angle"]
+           "mu_weights", "omega_angle"]
 
 _MOSAIC_VARIANTS = {"mosaic_no_highlights": (False, True), "mosaic": (True, True),
                     "no_inheritance": (False, False)}
@@ -190,6 +190,40 @@ def _fitted_weights(model: Any, rows: np.ndarray, true_returns: np.ndarray) -> n
     return c / c.sum() if c.sum() > 0 else np.full(per.shape[1], 1.0 / per.shape[1])
 
 
+def mu_weights(model: Any, seg0: np.ndarray, seg1: np.ndarray, mu: np.ndarray) -> np.ndarray:
+    """Ω_w >= 0 maximizing the Bradley-Terry likelihood of the overall labels μ.
+
+    P(σ¹ ≻ σ⁰) = σ(Σ_i c_i (R̂_i(σ¹) − R̂_i(σ⁰))) with R̂_i objective i's predicted segment
+    return; c >= 0 by L-BFGS-B from c = 1/k, returned normalized to sum 1 (uniform when all
+    c are 0).
+
+    Args:
+        model: a :class:`~agents.mosaic.reward.MultiObjectiveReward`.
+        seg0: first segments, shape (n, T, D).
+        seg1: second segments, shape (n, T, D).
+        mu: labels in [0, 1], shape (n,) (1: the second preferred).
+    """
+    from scipy.optimize import minimize
+
+    n, T, D = seg0.shape
+    k = model.n_objectives
+
+    def returns(segs: np.ndarray) -> np.ndarray:
+        return model.objective_rewards(segs.reshape(n * T, D)).reshape(k, n, T).sum(-1).T
+
+    d = returns(seg1) - returns(seg0)  # (n, k)
+
+    def nll(c: np.ndarray) -> tuple[float, np.ndarray]:
+        z = d @ c
+        p = 1.0 / (1.0 + np.exp(-np.clip(z, -50, 50)))
+        loss = float(np.sum(np.logaddexp(0.0, z) - mu * z))
+        return loss, d.T @ (p - mu)
+
+    c = minimize(nll, np.full(k, 1.0 / k), jac=True, method="L-BFGS-B",
+                 bounds=[(0.0, None)] * k).x
+    return c / c.sum() if c.sum() > 0 else np.full(k, 1.0 / k)
+
+
 def _objective_spearman(model: Any, rows: np.ndarray, goodness: np.ndarray) -> list[float]:
     """Held-out Spearman of each objective's predicted returns against its true goodness."""
     from scipy.stats import spearmanr
@@ -198,6 +232,15 @@ def _objective_spearman(model: Any, rows: np.ndarray, goodness: np.ndarray) -> l
     per = model.objective_rewards(rows.reshape(N * T, D)).reshape(-1, N, T).sum(-1)
     return [float(spearmanr(p, g).statistic) if np.ptp(p) > 0 and np.ptp(g) > 0 else math.nan
             for p, g in zip(per, goodness.T, strict=True)]
+
+
+def _mu_of(model: Any, rows: np.ndarray, idx: np.ndarray, answers: list[Any]) -> np.ndarray:
+    """:func:`mu_weights` on the answered pairs (skipped answers left out)."""
+    keep = [i for i, a in enumerate(answers) if a.mu is not None]
+    if not keep:
+        return np.full(model.n_objectives, 1.0 / model.n_objectives)
+    return mu_weights(model, rows[idx[keep, 0]], rows[idx[keep, 1]],
+                      np.asarray([answers[i].mu for i in keep], dtype=float))
 
 
 def _cell_name(task: str, teacher: str, seed: int) -> str:
@@ -308,7 +351,9 @@ def fit_cell(data: dict[str, Any], task_index: int, teacher_name: str, seed: int
                     ("oracle_weights", importance(task.weights)),
                     ("uniform_weights", np.full(k, 1.0 / k)),
                     ("fitted_weights", _fitted_weights(mo, rows, true_train)
-                     if "fitted_weights" in config.conditions else None))
+                     if "fitted_weights" in config.conditions else None),
+                    ("mu_weights", _mu_of(mo, rows, idx, answers[:n_text])
+                     if "mu_weights" in config.conditions else None))
                     if c in config.conditions]
             for c, w in combos:
                 results.append(row(which, budget, c, n_text, text_s,

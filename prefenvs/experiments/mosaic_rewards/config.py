@@ -21,9 +21,10 @@ __all__ = ["CONDITIONS", "CONTRASTS", "Condition", "LADDER_FIT", "METRICS",
            "MosaicRewardsConfig", "MosaicTaskConfig", "TEACHERS", "TeacherName"]
 
 Condition = Literal["preference", "mosaic_no_highlights", "mosaic", "oracle_weights",
-                    "uniform_weights", "no_inheritance", "fitted_weights"]
+                    "uniform_weights", "no_inheritance", "fitted_weights", "mu_weights"]
 CONDITIONS: tuple[str, ...] = ("preference", "mosaic_no_highlights", "mosaic", "oracle_weights",
-                               "uniform_weights", "no_inheritance", "fitted_weights")
+                               "uniform_weights", "no_inheritance", "fitted_weights",
+                               "mu_weights")
 """The conditions, each a reward fitted to the same answers:
 
 - ``preference``: one ensemble (PEBBLE's) on the answers' overall label μ (w·r);
@@ -42,7 +43,11 @@ CONDITIONS: tuple[str, ...] = ("preference", "mosaic_no_highlights", "mosaic", "
   combined with the non-negative least-squares weights that best fit the *training* pool's
   true w·r returns: no estimate of Ω_w can do better with these per-objective models, so a
   gap left here is in the per-objective rewards, a gap closed here but not by
-  ``oracle_weights`` is in their scales."""
+  ``oracle_weights`` is in their scales;
+- ``mu_weights`` (a departure, not the paper's): the same ensembles combined with the
+  non-negative weights that maximize the Bradley-Terry likelihood of the answers' own overall
+  labels μ given the objectives' predicted return differences (uses only the answers: what a
+  learner could do to put the objectives on one scale)."""
 
 TeacherName = Literal["oracle", "noisy", "reasons"]
 TEACHERS: dict[str, tuple[float | None, str]] = {"oracle": (None, "all"), "noisy": (1.0, "all"),
@@ -62,10 +67,12 @@ CONTRASTS: tuple[tuple[str, str], ...] = (
     ("oracle_weights", "preference"), ("uniform_weights", "preference"),
     ("no_inheritance", "preference"), ("fitted_weights", "preference"),
     ("mosaic", "mosaic_no_highlights"), ("oracle_weights", "mosaic_no_highlights"),
-    ("no_inheritance", "mosaic_no_highlights"), ("fitted_weights", "oracle_weights"))
+    ("no_inheritance", "mosaic_no_highlights"), ("fitted_weights", "oracle_weights"),
+    ("mu_weights", "preference"), ("mu_weights", "mosaic_no_highlights"))
 """(condition, baseline) pairs tested, paired by seed: each against Preference (does it beat
 one reward from preferences?), the highlight term, the weight estimate (oracle against text
-Ω_w), μ inheritance, and the scale question (fitted against oracle weights)."""
+Ω_w), μ inheritance, the scale question (fitted against oracle weights) and weights fitted
+to the answers' μ."""
 
 
 LADDER_FIT = RewardSettings(n_members=3, hidden=[32, 32], batch_size=64, max_epochs=50,
@@ -149,8 +156,8 @@ class MosaicRewardsConfig(StrictModel):
         self.effect_of_interest = check_effects(self.effect_of_interest, METRICS)
         if "preference" not in self.conditions:
             raise ValueError("conditions must include 'preference' (the baseline of the tests)")
-        needs = {"oracle_weights": "mosaic_no_highlights", "uniform_weights":
-                 "mosaic_no_highlights", "fitted_weights": "mosaic_no_highlights"}
+        needs = dict.fromkeys(("oracle_weights", "uniform_weights", "fitted_weights",
+                               "mu_weights"), "mosaic_no_highlights")
         for cond, base in needs.items():
             if cond in self.conditions and base not in self.conditions:
                 raise ValueError(f"condition {cond!r} reuses {base!r}'s ensembles: list both")

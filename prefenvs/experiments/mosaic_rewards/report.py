@@ -25,7 +25,8 @@ from prefenvs.experiments.stats import (
 )
 
 __all__ = ["FIELDS", "TEST_FIELDS", "TEST_KEYS", "claims_table", "conclusions",
-           "mosaic_rewards_table", "paired_tests", "read_metrics", "read_tests"]
+           "mosaic_rewards_table", "paired_tests", "read_metrics", "read_tests",
+           "write_report"]
 
 FIELDS = ["task", "teacher", "ladder", "budget", "condition", "seed", "pool_seed", "answers",
           "person_seconds", *METRICS, "omega_angle", "omega", "objective_spearman",
@@ -135,6 +136,12 @@ def mosaic_rewards_table(rows: Sequence[Mapping[str, Any]], tests: Sequence[Mapp
                            cells.get((task, teacher, w, b, c), {}).values()], 1)
                     for w, b in rungs]
             out.append(f"| {c} | " + " | ".join(vals) + " |")
+        per_obj = _objective_means(cells, task, teacher, rungs)
+        if per_obj:
+            out += ["", "Held-out Spearman of each objective's ensemble against its true goodness "
+                    "sign(w_i) r_i (mean ± 95 % CI):", "",
+                    "| condition, objective | " + " | ".join(heads) + " |",
+                    "|---" * (len(heads) + 1) + "|", *per_obj]
         mine = [t for t in tests if t["task"] == task and t["teacher"] == teacher
                 and t["metric"] == metric]
         out += ["", f"Paired tests on {metric} (condition - baseline; Holm p):", "",
@@ -148,6 +155,43 @@ def mosaic_rewards_table(rows: Sequence[Mapping[str, Any]], tests: Sequence[Mapp
                     versus_cell(found[k]) if k in found else "-" for k in rungs) + " |")
         out.append("")
     return "\n".join(out)
+
+
+def _objective_means(cells: Mapping[tuple[Any, ...], Mapping[int, Any]], task: str,
+                     teacher: str, rungs: list[tuple[str, float]]) -> list[str]:
+    """Table lines: per MOSAIC fit and objective, the mean held-out objective Spearman."""
+    from agents.common.text import features_for_env
+
+    lines = []
+    for cond in ("mosaic_no_highlights", "mosaic", "no_inheritance"):
+        got = [cells.get((task, teacher, w, b, cond), {}) for w, b in rungs]
+        if not any(got):
+            continue
+        features = features_for_env(task)
+        for i, name in enumerate(features):
+            vals = [_mean([float(r["objective_spearman"].split(";")[i]) for r in g.values()
+                           if r["objective_spearman"]]) for g in got]
+            lines.append(f"| {cond}, {name} | " + " | ".join(vals) + " |")
+    return lines
+
+
+def write_report(folder: str | Path, metric: str = "spearman") -> None:
+    """(Re)write ``table.md`` and ``conclusions.md`` of a run folder from its CSVs.
+
+    What the docs include is regenerated from the committed ``metrics.csv`` and ``tests.csv``
+    (and ``replication_claims.csv`` where there is one) by this function.
+    """
+    folder = Path(folder)
+    rows, tests = read_metrics(folder / "metrics.csv"), read_tests(folder / "tests.csv")
+    (folder / "table.md").write_text(mosaic_rewards_table(rows, tests, metric) + "\n")
+    lines = conclusions(tests, metric)
+    claims = folder / "replication_claims.csv"
+    if claims.is_file():
+        rep = read_csv_typed(claims, ints={"n", "other_n"}, text={
+            "task", "teacher", "ladder", "metric", "condition", "baseline", "claim",
+            "other_verdict", "status"})
+        (folder / "replication_claims.md").write_text(claims_table(rep, metric) + "\n")
+    (folder / "conclusions.md").write_text("\n".join(lines) + "\n")
 
 
 def conclusions(tests: Sequence[Mapping[str, Any]], metric: str = "spearman") -> list[str]:

@@ -2,9 +2,9 @@
 
 ``prefenvs run configs/mosaic_rewards.yaml --out DIR`` writes ``config.yaml``, ``pools/``
 (unless ``cache_dir``), ``cells/`` (one JSON per (task, teacher, seed), read back by a re-run),
-``metrics.csv``, ``tests.csv``, ``table.md`` and ``summary.md``; with ``replication`` the
-held-out seeds and pools run into ``replication/`` (the same files) and every claim of the
-primary is checked there (``replication_claims.csv``, ``replication_claims.md``).
+``metrics.csv``, ``tests.csv``, ``table.md``, ``conclusions.md`` and ``summary.md``; with
+``replication`` the held-out seeds and pools run into ``replication/`` (the same files) and
+every claim of the primary is checked there (``replication_claims.csv``, ``replication_claims.md``).
 """
 
 from __future__ import annotations
@@ -26,6 +26,7 @@ from prefenvs.experiments.mosaic_rewards.report import (
     conclusions,
     mosaic_rewards_table,
     paired_tests,
+    write_report,
 )
 from prefenvs.experiments.runs import map_runs, start_run_folder, write_csv, write_summary
 
@@ -89,6 +90,7 @@ def run_mosaic_rewards(config: MosaicRewardsConfig, out_dir: str | Path, verbose
         what = f"on the held-out seeds {seed_span(rep.seeds)} and pools {pools}"
         checks = ["## Replication", "", *claim_lines(
             [c for c in claims if c["metric"] in config.family], what, undecided), ""]
+    write_report(out, config.family[0])
     cell_s = [r["fit_seconds"] for r in rows]
     lines = [
         "# MOSAIC's rewards on fixed segment pools (tier 1)", "",

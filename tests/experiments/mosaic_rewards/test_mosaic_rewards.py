@@ -67,11 +67,11 @@ def test_tiny_run_writes_every_file(tmp_path):
                  "replication/metrics.csv", "replication/tests.csv", "replication/table.md"):
         assert (out / name).is_file(), name
     rows = read_metrics(out / "metrics.csv")
-    # 3 seeds x 2 rungs x (6 conditions, + no_inheritance under the "reasons" teacher only)
-    assert len(rows) == 3 * 2 * (6 + 7)
+    # 3 seeds x 2 rungs x (7 conditions, + no_inheritance under the "reasons" teacher only)
+    assert len(rows) == 3 * 2 * (7 + 8)
     assert {r["condition"] for r in rows if r["teacher"] == "oracle"} == {
         "preference", "mosaic_no_highlights", "mosaic", "oracle_weights", "uniform_weights",
-        "fitted_weights"}
+        "fitted_weights", "mu_weights"}
     for r in rows:
         assert -1 <= r["spearman"] <= 1 and 0 <= r["pair_accuracy"] <= 1
     oracle = [r for r in rows if r["condition"] == "oracle_weights"]
@@ -135,3 +135,24 @@ def test_parsed_texts_equal_the_offline_parser():
         assert cached.parse(t, features) == parser.parse(t, features)
     with pytest.raises(KeyError):
         cached.parse("unseen", features)
+
+
+def test_mu_weights_recover_the_scales():
+    """Objectives whose models are the true goodness at other scales: BT on μ undoes them."""
+    from prefenvs.experiments.mosaic_rewards.cells import mu_weights
+
+    class Scaled:
+        n_objectives = 2
+        scale = np.array([10.0, 0.5])
+
+        def objective_rewards(self, rows: np.ndarray) -> np.ndarray:
+            return (rows[:, :2] * self.scale).T
+
+    rng = np.random.default_rng(0)
+    seg0, seg1 = rng.normal(size=(2, 400, 5, 2))
+    w = np.array([0.5, 0.5])
+    mu = (((seg1 - seg0).sum(1) @ w) > 0).astype(float)
+    got = mu_weights(Scaled(), seg0, seg1, mu)
+    true = w / Scaled.scale
+    assert omega_angle(got, true) < 5.0
+    assert omega_angle(importance(w), true) > 30.0  # the true importances miss the scales
