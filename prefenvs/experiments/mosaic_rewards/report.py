@@ -25,8 +25,8 @@ from prefenvs.experiments.stats import (
 )
 
 __all__ = ["FIELDS", "TEST_FIELDS", "TEST_KEYS", "claims_table", "conclusions",
-           "mosaic_rewards_table", "paired_tests", "read_metrics", "read_tests",
-           "write_report"]
+           "contributions_table", "mosaic_rewards_table", "paired_tests", "pool_contributions",
+           "read_metrics", "read_tests", "write_report"]
 
 FIELDS = ["task", "teacher", "ladder", "budget", "condition", "seed", "pool_seed", "answers",
           "person_seconds", *METRICS, "omega_angle", "omega", "objective_spearman",
@@ -157,6 +157,27 @@ def mosaic_rewards_table(rows: Sequence[Mapping[str, Any]], tests: Sequence[Mapp
     return "\n".join(out)
 
 
+def pool_contributions(train: Mapping[str, np.ndarray], weights: Sequence[float], task: str,
+                       pool_seed: int) -> list[dict[str, Any]]:
+    """How much each objective moves w·R on a training pool: one row per objective.
+
+    ``std_return``: spread (std over segments) of the objective's return R_i;
+    ``std_weighted``: of w_i R_i; ``corr_total``: Pearson correlation of w_i R_i with w·R.
+    An objective whose weighted spread is small hardly orders the pool's segments by w·R,
+    whatever its weight.
+    """
+    from agents.common.text import features_for_env
+
+    R = train["vector_rewards"].sum(axis=1)  # (N, k)
+    w = np.asarray(weights, dtype=float)
+    total = R @ w
+    return [{"task": task, "pool_seed": pool_seed, "objective": name, "weight": w[i],
+             "std_return": float(R[:, i].std()), "std_weighted": float((w[i] * R[:, i]).std()),
+             "corr_total": float(np.corrcoef(w[i] * R[:, i], total)[0, 1])
+             if np.ptp(R[:, i]) > 0 else math.nan}
+            for i, name in enumerate(features_for_env(task))]
+
+
 def _objective_means(cells: Mapping[tuple[Any, ...], Mapping[int, Any]], task: str,
                      teacher: str, rungs: list[tuple[str, float]]) -> list[str]:
     """Table lines: per MOSAIC fit and objective, the mean held-out objective Spearman."""
@@ -192,6 +213,20 @@ def write_report(folder: str | Path, metric: str = "spearman") -> None:
             "other_verdict", "status"})
         (folder / "replication_claims.md").write_text(claims_table(rep, metric) + "\n")
     (folder / "conclusions.md").write_text("\n".join(lines) + "\n")
+    spread = folder / "pool_contributions.csv"
+    if spread.is_file():
+        (folder / "pool_contributions.md").write_text(contributions_table(read_csv_typed(
+            spread, ints={"pool_seed"}, text={"task", "objective"})) + "\n")
+
+
+def contributions_table(rows: Sequence[Mapping[str, Any]]) -> str:
+    """Markdown of ``pool_contributions.csv``: per pool and objective, its share in w·R."""
+    out = ["| task | pool | objective | w_i | std of R_i | std of w_i R_i | corr(w_i R_i, w·R) |",
+           "|---|---|---|---|---|---|---|"]
+    out += [f"| {r['task']} | {r['pool_seed']} | {r['objective']} | {r['weight']:g} | "
+            f"{r['std_return']:.2f} | {r['std_weighted']:.2f} | {r['corr_total']:.2f} |"
+            for r in rows]
+    return "\n".join(out)
 
 
 def conclusions(tests: Sequence[Mapping[str, Any]], metric: str = "spearman") -> list[str]:

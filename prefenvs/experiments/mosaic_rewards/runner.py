@@ -2,9 +2,10 @@
 
 ``prefenvs run configs/mosaic_rewards.yaml --out DIR`` writes ``config.yaml``, ``pools/``
 (unless ``cache_dir``), ``cells/`` (one JSON per (task, teacher, seed), read back by a re-run),
-``metrics.csv``, ``tests.csv``, ``table.md``, ``conclusions.md`` and ``summary.md``; with
+``metrics.csv``, ``pool_contributions.csv`` (how much each objective moves w·R on each
+training pool), ``tests.csv``, ``table.md``, ``conclusions.md`` and ``summary.md``; with
 ``replication`` the held-out seeds and pools run into ``replication/`` (the same files) and
-every claim of the primary is checked there (``replication_claims.csv``, ``replication_claims.md``).
+every claim of the primary is checked there (``replication_claims.csv`` and ``.md``).
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from prefenvs.experiments.mosaic_rewards.report import (
     conclusions,
     mosaic_rewards_table,
     paired_tests,
+    pool_contributions,
     write_report,
 )
 from prefenvs.experiments.runs import map_runs, start_run_folder, write_csv, write_summary
@@ -46,14 +48,15 @@ def run_cells(config: MosaicRewardsConfig, out: Path, verbose: int = 0
     data = config.model_dump(mode="json")
     cache = Path(config.cache_dir) if config.cache_dir else out / "pools"
     pools: dict[tuple[int, int], str] = {}
-    watch = []
+    watch, spread = [], []
     for ti, task in enumerate(config.tasks):
         for pool_seed in config.pool_seeds:
-            _, _, path = load_pool(cache, task.env_id, task.behaviours,
+            train, _, path = load_pool(cache, task.env_id, task.behaviours,
                                    config.pool.model_copy(update={"seed": pool_seed}),
                                    weights=task.weights, env_kwargs=task.env_kwargs,
                                    env_imports=task.env_imports)
             pools[ti, pool_seed] = str(path)
+            spread += pool_contributions(train, task.weights, task.env_id, pool_seed)
         watch.append(watch_seconds(task, config.pool.segment_len))
     jobs = [(data, ti, teacher, seed, str(out), pools[ti, config.pool_of(seed)], watch[ti])
             for seed in config.seeds for ti in range(len(config.tasks))
@@ -61,6 +64,7 @@ def run_cells(config: MosaicRewardsConfig, out: Path, verbose: int = 0
     rows = [r for cell in map_runs(fit_cell, jobs, config.workers,
                                    progress="cells" if verbose >= 1 else None) for r in cell]
     write_csv(out / "metrics.csv", rows, FIELDS)
+    write_csv(out / "pool_contributions.csv", spread)
     tests = paired_tests(rows, config.alpha, config.effect_of_interest, config.family)
     write_csv(out / "tests.csv", tests, TEST_FIELDS)
     (out / "table.md").write_text(mosaic_rewards_table(rows, tests, config.family[0]))

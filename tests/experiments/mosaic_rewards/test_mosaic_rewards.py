@@ -63,6 +63,7 @@ def test_config_rejects_bad_keys(tmp_path):
 def test_tiny_run_writes_every_file(tmp_path):
     out = run_mosaic_rewards(_tiny(tmp_path), tmp_path / "run", verbose=0)
     for name in ("config.yaml", "metrics.csv", "tests.csv", "table.md", "summary.md",
+                 "conclusions.md", "pool_contributions.csv",
                  "replication_claims.csv", "replication_claims.md",
                  "replication/metrics.csv", "replication/tests.csv", "replication/table.md"):
         assert (out / name).is_file(), name
