@@ -235,17 +235,40 @@ difference of interest; "negligible" is a real difference inside it.
   recorded labels."""
 
 STATIC_TAIL = """\
-- **MOSAIC** ([MOSAIC](docs/mosaic.md)): whether per-objective rewards from explanations
-  beat one reward from preferences is untested here; the small ablation once shown reversed
-  on other seeds and is withdrawn.
 - **All results with their data** ([results](docs/results.md))."""
+
+
+def mosaic() -> str:
+    """Tier 1 of MOSAIC's question: its reward against Preference's on fixed pools."""
+    tests = [t for t in read_csv(RESULTS / "mosaic_rewards" / "tests.csv")
+             if t["metric"] == "spearman"]
+
+    def pick(cond: str, base: str) -> list[dict[str, str]]:
+        return sorted((t for t in tests if t["condition"] == cond and t["baseline"] == base),
+                      key=lambda t: (t["ladder"] != "labels", float(t["budget"])))
+
+    def rung(t: dict[str, str]) -> str:
+        unit = "answers" if t["ladder"] == "labels" else "person-minutes"
+        return f"{float(t['budget']):g} {unit}"
+
+    main = pick("mosaic_no_highlights", "preference")
+    parts = "; ".join(f"{rung(t)} `{t['verdict']}` {_diff(t)}" for t in main)
+    same = [rung(t) for t in pick("oracle_weights", "mosaic_no_highlights")
+            if t["verdict"] == "equivalent"]
+    return (f"- **MOSAIC** ([MOSAIC](docs/mosaic.md)): on fixed segment pools of the corridor "
+            f"(the oracle teacher, n = {main[0]['n']} seeds), the held-out Spearman of MOSAIC "
+            f"w/o highlights' reward minus Preference's from the same answers: {parts}. The "
+            f"true weights in place of Omega_w from the text are `equivalent` to it at "
+            f"{', '.join(same) or 'no rung'}. The small policy-level ablation, whose order "
+            f"reversed on other seeds, is withdrawn.")
 
 
 def section() -> str:
     """The generated Results section (without its markers)."""
     bullets = [textwrap.fill(b, width=96, subsequent_indent="  ", break_on_hyphens=False,
                              break_long_words=False)
-               for b in (cup_and_ball(), pebble(), reward_learning(), policies(), prefppo())]
+               for b in (cup_and_ball(), pebble(), reward_learning(), policies(), prefppo(),
+                         mosaic())]
     return "\n".join([STATIC_HEAD, *bullets, STATIC_TAIL]) + "\n"
 
 
