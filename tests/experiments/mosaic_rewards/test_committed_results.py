@@ -23,7 +23,7 @@ from prefenvs.experiments.mosaic_rewards.report import (
 
 ROOT = Path(__file__).resolve().parents[3]
 RESULTS = [(ROOT / "docs" / "results" / name, ROOT / "configs" / f"{name}.yaml")
-           for name in ("mosaic_rewards", "mosaic_rewards_reasons")]
+           for name in ("mosaic_rewards", "mosaic_rewards_reasons", "mosaic_rewards_noisy")]
 
 
 @pytest.mark.parametrize(("folder", "config_path"), RESULTS, ids=lambda p: Path(p).name)
