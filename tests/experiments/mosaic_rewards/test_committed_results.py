@@ -46,12 +46,14 @@ def test_tables_are_generated_from_the_csvs(folder, config_path):
         conclusions(committed, metric)) + "\n"
 
 
-def test_replication_claims_are_the_held_out_runs():
+@pytest.mark.parametrize("name", ["mosaic_rewards", "mosaic_rewards_rep20"])
+def test_replication_claims_are_the_held_out_runs(name):
+    """Both replications check the one primary (``mosaic_rewards``'s tests)."""
     from prefenvs.experiments.claims import check_claims
     from prefenvs.experiments.mosaic_rewards.report import TEST_KEYS
 
-    folder = RESULTS[0][0]
-    claims = check_claims(read_tests(folder / "tests.csv"),
+    folder = ROOT / "docs" / "results" / name
+    claims = check_claims(read_tests(RESULTS[0][0] / "tests.csv"),
                           read_tests(folder / "replication" / "tests.csv"), TEST_KEYS)
     text = (folder / "replication_claims.csv").read_text().splitlines()
     assert len(text) == len(claims) + 1
