@@ -255,12 +255,17 @@ def mosaic() -> str:
     parts = "; ".join(f"{rung(t)} `{t['verdict']}` {_diff(t)}" for t in main)
     same = [rung(t) for t in pick("oracle_weights", "mosaic_no_highlights")
             if t["verdict"] == "equivalent"]
+    claims = [c for c in read_csv(RESULTS / "mosaic_rewards_rep20" / "replication_claims.csv")
+              if c["metric"] == "spearman"]
+    held = sum(c["status"] in HELD for c in claims)
+    n_rep = claims[0]["other_n"] if claims else "0"
     return (f"- **MOSAIC** ([MOSAIC](docs/mosaic.md)): on fixed segment pools of the corridor "
             f"(the oracle teacher, n = {main[0]['n']} seeds), the held-out Spearman of MOSAIC "
             f"w/o highlights' reward minus Preference's from the same answers: {parts}. The "
             f"true weights in place of Omega_w from the text are `equivalent` to it at "
-            f"{', '.join(same) or 'no rung'}. The small policy-level ablation, whose order "
-            f"reversed on other seeds, is withdrawn.")
+            f"{', '.join(same) or 'no rung'}. Of the run's {len(claims)} claims on Spearman, "
+            f"{held} held on {n_rep} held-out seeds and pools. The small policy-level "
+            f"ablation, whose order reversed on other seeds, is withdrawn.")
 
 
 def section() -> str:
