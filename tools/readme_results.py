@@ -235,17 +235,53 @@ difference of interest; "negligible" is a real difference inside it.
   recorded labels."""
 
 STATIC_TAIL = """\
-- **MOSAIC** ([MOSAIC](docs/mosaic.md)): whether per-objective rewards from explanations
-  beat one reward from preferences is untested here; the small ablation once shown reversed
-  on other seeds and is withdrawn.
 - **All results with their data** ([results](docs/results.md))."""
+
+
+def mosaic() -> str:
+    """Tier 1 of MOSAIC's question: its reward against Preference's on fixed pools."""
+    tests = [t for t in read_csv(RESULTS / "mosaic_rewards" / "tests.csv")
+             if t["metric"] == "spearman"]
+
+    def pick(cond: str, base: str) -> list[dict[str, str]]:
+        return sorted((t for t in tests if t["condition"] == cond and t["baseline"] == base),
+                      key=lambda t: (t["ladder"] != "labels", float(t["budget"])))
+
+    def rung(t: dict[str, str]) -> str:
+        unit = "answers" if t["ladder"] == "labels" else "person-minutes"
+        return f"{float(t['budget']):g} {unit}"
+
+    main = pick("mosaic_no_highlights", "preference")
+    parts = "; ".join(f"{rung(t)} `{t['verdict']}` {_diff(t)}" for t in main)
+    same = [rung(t) for t in pick("oracle_weights", "mosaic_no_highlights")
+            if t["verdict"] == "equivalent"]
+    def replication(folder: str) -> tuple[int, int, str]:
+        """(claims, held, held-out n) of a run's Spearman claims."""
+        claims = [c for c in read_csv(RESULTS / folder / "replication_claims.csv")
+                  if c["metric"] == "spearman"]
+        return (len(claims), sum(c["status"] in HELD for c in claims),
+                claims[0]["other_n"] if claims else "0")
+
+    n_claims, held_declared, n_declared = replication("mosaic_rewards")
+    _, held, n_rep = replication("mosaic_rewards_rep20")
+    return (f"- **MOSAIC** ([MOSAIC](docs/mosaic.md)): on fixed segment pools of the corridor "
+            f"(the oracle teacher, n = {main[0]['n']} seeds), the held-out Spearman of MOSAIC "
+            f"w/o highlights' reward minus Preference's from the same answers: {parts}. The "
+            f"true weights in place of Omega_w from the text are `equivalent` to it at "
+            f"{', '.join(same) or 'no rung'}. Of the run's {n_claims} claims on Spearman, "
+            f"{held_declared} held on the {n_declared} held-out seeds declared with it, and "
+            f"{held} on {n_rep} further held-out seeds (new seeds, declared after the primary's "
+            f"verdicts were seen); only the corridor and the oracle teacher were run, so "
+            f"nothing is claimed for other tasks or teachers. The small policy-level "
+            f"ablation, whose order reversed on other seeds, is withdrawn.")
 
 
 def section() -> str:
     """The generated Results section (without its markers)."""
     bullets = [textwrap.fill(b, width=96, subsequent_indent="  ", break_on_hyphens=False,
                              break_long_words=False)
-               for b in (cup_and_ball(), pebble(), reward_learning(), policies(), prefppo())]
+               for b in (cup_and_ball(), pebble(), reward_learning(), policies(), prefppo(),
+                         mosaic())]
     return "\n".join([STATIC_HEAD, *bullets, STATIC_TAIL]) + "\n"
 
 
