@@ -30,7 +30,7 @@ from __future__ import annotations
 import hashlib
 import importlib
 import json
-from collections.abc import Callable
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any, Literal
 
@@ -41,7 +41,8 @@ from prefenvs.experiments.config import Seed, StrictModel
 from prefenvs.experiments.runs import open_output
 
 __all__ = ["BehaviourConfig", "POOL_KEYS", "PoolSettings", "TRANSITION_REWARDS", "load_pool",
-           "make_env", "make_pool", "pool_key", "transition_reward", "watch_seconds"]
+           "make_env", "make_pool", "pool_key", "task_pools", "transition_reward",
+           "watch_seconds"]
 
 POOL_KEYS = ("obs", "actions", "next_obs", "rewards", "vector_rewards", "behaviour")
 """Arrays of a pool split: obs (N, T, O), actions (N, T, A), next_obs (N, T, O), rewards
@@ -290,6 +291,24 @@ def _sac(env_id: str, weights: list[float] | None, env_kwargs: dict[str, Any],
                     device="cpu", verbose=0)
     model.set_logger(Logger(folder=None, output_formats=[]))  # no SB3-<date> folder in /tmp
     return model
+
+
+def task_pools(cache_dir: str | Path, tasks: Sequence[Any], settings: PoolSettings,
+               pool_seeds: Sequence[int]
+               ) -> Iterator[tuple[int, Any, int, dict[str, np.ndarray], Path]]:
+    """Every task's training pool at every pool seed, made (and cached) on first use.
+
+    ``tasks``: a kind's task configs (``env_id``, ``behaviours``, ``weights``, ``env_kwargs``,
+    ``env_imports``). Yields ``(task index, task, pool seed, training pool, path of its .npz)``,
+    tasks outermost, in the order the kinds have always made them.
+    """
+    for ti, task in enumerate(tasks):
+        for pool_seed in pool_seeds:
+            train, _, path = load_pool(cache_dir, task.env_id, task.behaviours,
+                                       settings.model_copy(update={"seed": pool_seed}),
+                                       weights=task.weights, env_kwargs=task.env_kwargs,
+                                       env_imports=task.env_imports)
+            yield ti, task, pool_seed, train, path
 
 
 def load_pool(cache_dir: str | Path, env_id: str, behaviours: list[BehaviourConfig],

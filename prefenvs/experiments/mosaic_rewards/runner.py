@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from prefenvs.experiments.claims import check_claims, claim_lines, seed_span
-from prefenvs.experiments.common.segment_pools import load_pool, watch_seconds
+from prefenvs.experiments.common.segment_pools import task_pools, watch_seconds
 from prefenvs.experiments.mosaic_rewards.cells import fit_cell
 from prefenvs.experiments.mosaic_rewards.config import MosaicRewardsConfig
 from prefenvs.experiments.mosaic_rewards.report import (
@@ -54,16 +54,12 @@ def run_cells(config: MosaicRewardsConfig, out: Path, verbose: int = 0
     data = config.model_dump(mode="json")
     cache = Path(config.cache_dir) if config.cache_dir else out / "pools"
     pools: dict[tuple[int, int], str] = {}
-    watch, spread = [], []
-    for ti, task in enumerate(config.tasks):
-        for pool_seed in config.pool_seeds:
-            train, _, path = load_pool(cache, task.env_id, task.behaviours,
-                                   config.pool.model_copy(update={"seed": pool_seed}),
-                                   weights=task.weights, env_kwargs=task.env_kwargs,
-                                   env_imports=task.env_imports)
-            pools[ti, pool_seed] = str(path)
-            spread += pool_contributions(train, task.weights, task.env_id, pool_seed)
-        watch.append(watch_seconds(task, config.pool.segment_len))
+    spread = []
+    for ti, task, pool_seed, train, path in task_pools(cache, config.tasks, config.pool,
+                                                       config.pool_seeds):
+        pools[ti, pool_seed] = str(path)
+        spread += pool_contributions(train, task.weights, task.env_id, pool_seed)
+    watch = [watch_seconds(task, config.pool.segment_len) for task in config.tasks]
     jobs = [(data, ti, teacher, seed, str(out), pools[ti, config.pool_of(seed)], watch[ti])
             for seed in config.seeds for ti in range(len(config.tasks))
             for teacher in config.teachers]  # seeds outermost: a stopped run holds whole seeds

@@ -14,8 +14,9 @@ from prefenvs.experiments.common.segment_pools import (
     make_env,
     make_pool,
     pool_key,
+    task_pools,
     transition_reward,
 )
 
 __all__ = ["BehaviourConfig", "POOL_KEYS", "PoolSettings", "TRANSITION_REWARDS", "load_pool",
-           "make_env", "make_pool", "pool_key", "transition_reward"]
+           "make_env", "make_pool", "pool_key", "task_pools", "transition_reward"]

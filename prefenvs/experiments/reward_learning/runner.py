@@ -74,7 +74,7 @@ from prefenvs.experiments.reward_learning.config import (
     RewardSettings,
     RewardTaskConfig,
 )
-from prefenvs.experiments.reward_learning.pools import load_pool
+from prefenvs.experiments.reward_learning.pools import task_pools
 from prefenvs.experiments.reward_learning.report import (
     FIELDS,
     TEST_FIELDS,
@@ -217,20 +217,16 @@ def _run_cells(config: RewardLearningConfig, out: Path, verbose: int
     data = config.model_dump(mode="json")
     cache = Path(config.cache_dir) if config.cache_dir else out / "pools"
     pools: dict[tuple[int, int], str] = {}
-    watch, spread = [], []
-    for ti, task in enumerate(config.tasks):
-        for pool_seed in config.pools:
-            train, _, path = load_pool(cache, task.env_id, task.behaviours,
-                                       config.pool.model_copy(update={"seed": pool_seed}),
-                                       weights=task.weights, env_kwargs=task.env_kwargs,
-                                       env_imports=task.env_imports)
-            pools[ti, pool_seed] = str(path)
-            if pool_seed == config.pools[0]:
-                returns = train["rewards"].sum(axis=1)
-                spread.append(f"{task.env_id}: " + ", ".join(
-                    f"{b.name} {returns[train['behaviour'] == i].mean():.1f}"
-                    for i, b in enumerate(task.behaviours)))
-        watch.append(watch_seconds(task, config.pool.segment_len))
+    spread = []
+    for ti, task, pool_seed, train, path in task_pools(cache, config.tasks, config.pool,
+                                                       config.pools):
+        pools[ti, pool_seed] = str(path)
+        if pool_seed == config.pools[0]:
+            returns = train["rewards"].sum(axis=1)
+            spread.append(f"{task.env_id}: " + ", ".join(
+                f"{b.name} {returns[train['behaviour'] == i].mean():.1f}"
+                for i, b in enumerate(task.behaviours)))
+    watch = [watch_seconds(task, config.pool.segment_len) for task in config.tasks]
     # seeds outermost: a run stopped early holds whole seeds of every cell
     jobs = [(data, ti, teacher, kind, seed, str(out), pools[ti, config.pool_of(seed)],
              watch[ti])
