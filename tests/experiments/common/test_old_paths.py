@@ -52,11 +52,12 @@ def test_the_front_models_keep_their_config_path_and_kinds_their_module():
     assert (config.DemoConfig, config.OptimizerConfig) == (DemoConfig, OptimizerConfig)
     with pytest.raises(AttributeError, match="no attribute 'Nothing'"):
         config.Nothing  # noqa: B018
-    # the registry imports the same modules as before the folders
-    assert registry.EXPERIMENT_MODULES == [
-        f"prefenvs.experiments.{m}" for m in (
-            "front", "cup_study", "option_study", "pebble", "mosaic", "validation_study",
-            "preference_analysis", "feedback_kinds", "reward_learning")]
+    # the registry still imports every module it imported before the folders, in order
+    # (kinds added since, as mosaic_rewards, come after them)
+    before = [f"prefenvs.experiments.{m}" for m in (
+        "front", "cup_study", "option_study", "pebble", "mosaic", "validation_study",
+        "preference_analysis", "feedback_kinds", "reward_learning")]
+    assert registry.EXPERIMENT_MODULES[:len(before)] == before
     for name, module in [("front", "front"), ("pebble", "pebble"),
                          ("mosaic_ablation", "mosaic"), ("feedback_kinds", "feedback_kinds")]:
         assert registry.experiment_kind(name).runner.__module__.startswith(
