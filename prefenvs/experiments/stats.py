@@ -18,6 +18,7 @@ __all__ = [
     "TESTS",
     "TEST_NAMES",
     "compare_samples",
+    "holm_by_family",
     "holm",
     "holm_verdicts",
     "mean_ci",
@@ -240,6 +241,22 @@ def holm_verdicts(tests: list[dict[str, Any]], alpha: float = 0.05,
         t["p_holm"] = ph
         t["verdict"] = verdict(t["mean_diff"], ph, t["p_tost"], t["n"], higher_is_better(t),
                                alpha)
+    return tests
+
+
+def holm_by_family(tests: list[dict[str, Any]], metrics: Sequence[str], alpha: float = 0.05,
+                   higher_is_better: Callable[[dict[str, Any]], bool] = lambda t: True
+                   ) -> list[dict[str, Any]]:
+    """:func:`holm_verdicts` over a run's declared family and, apart, each other metric.
+
+    The rows whose ``family`` is ``"primary"`` are one Holm family; the ``"secondary"`` rows
+    are corrected within their ``metric`` (one family per entry of ``metrics``). In place;
+    returns ``tests``.
+    """
+    groups = [[t for t in tests if t["family"] == "primary"]] + [
+        [t for t in tests if t["family"] == "secondary" and t["metric"] == m] for m in metrics]
+    for group in groups:
+        holm_verdicts(group, alpha, higher_is_better)
     return tests
 
 

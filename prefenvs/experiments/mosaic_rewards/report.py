@@ -17,7 +17,7 @@ from prefenvs.experiments.claims import CLAIM_FIELDS
 from prefenvs.experiments.mosaic_rewards.config import CONTRASTS, METRICS
 from prefenvs.experiments.runs import read_csv_typed, write_text
 from prefenvs.experiments.stats import (
-    holm_verdicts,
+    holm_by_family,
     mean_ci,
     paired_difference,
     versus_cell,
@@ -89,11 +89,7 @@ def paired_tests(rows: Sequence[Mapping[str, Any]], alpha: float,
                             **paired_difference(d, effects[metric], alpha),
                             "p_holm": math.nan, "verdict": "n < 3", "bound": effects[metric],
                             "family": "primary" if metric in family else "secondary"})
-    groups = [[t for t in out if t["family"] == "primary"]] + [
-        [t for t in out if t["family"] == "secondary" and t["metric"] == m] for m in METRICS]
-    for group in groups:
-        holm_verdicts(group, alpha, higher_is_better=lambda t: t["metric"] != "epic")
-    return out
+    return holm_by_family(out, METRICS, alpha, lambda t: t["metric"] != "epic")
 
 
 def _mean(values: list[float], digits: int = 3) -> str:

@@ -25,7 +25,7 @@ from agents.common.kinds import LABEL_KINDS
 from prefenvs.experiments.runs import pyplot, read_csv_typed, save_figure
 from prefenvs.experiments.stats import (
     holm,
-    holm_verdicts,
+    holm_by_family,
     mean_ci,
     paired_difference,
     versus_cell,
@@ -86,11 +86,7 @@ def paired_tests(rows: list[dict[str, Any]], alpha: float = 0.05,
                    "verdict": "n < 3", "bound": bounds[metric],
                    "family": "primary" if metric in family else "secondary"}
             out.append(row)
-    groups = [[r for r in out if r["family"] == "primary"]] + [
-        [r for r in out if r["metric"] == m and r["family"] == "secondary"] for m in METRICS]
-    for mine in groups:
-        holm_verdicts(mine, alpha, higher_is_better=lambda t: t["metric"] != "epic")
-    return out
+    return holm_by_family(out, METRICS, alpha, lambda t: t["metric"] != "epic")
 
 
 def read_metrics(path: str | Path) -> list[dict[str, Any]]:
