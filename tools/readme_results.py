@@ -271,8 +271,9 @@ def mosaic() -> str:
             f"{', '.join(same) or 'no rung'}. Of the run's {n_claims} claims on Spearman, "
             f"{held_declared} held on the {n_declared} held-out seeds declared with it, and "
             f"{held} on {n_rep} further held-out seeds (new seeds, declared after the primary's "
-            f"verdicts were seen); only the corridor and the oracle teacher were run, so "
-            f"nothing is claimed for other tasks or teachers. The small policy-level "
+            f"verdicts were seen); only the corridor and the oracle teacher were run, with fits "
+            f"capped at 60 minibatches and not checked converged, so nothing is claimed for "
+            f"other tasks, teachers or fit budgets. The small policy-level "
             f"ablation, whose order reversed on other seeds, is withdrawn.")
 
 
