@@ -166,11 +166,23 @@ def _expert_policy(env: Any) -> Callable[[np.ndarray], np.ndarray]:
     return lambda obs: np.asarray(policy.get_action(obs), dtype=np.float64)
 
 
+MAX_SHORT_EPISODES = 1000
+"""Consecutive episodes shorter than a segment after which a pool's rollouts give up."""
+
+
 def _rollouts(env: Any, policy: Callable[[np.ndarray], np.ndarray], n_segments: int, T: int,
               seeds: np.random.SeedSequence) -> dict[str, np.ndarray]:
-    """Episodes of ``policy`` cut into non-overlapping windows of T steps until n_segments."""
+    """Episodes of ``policy`` cut into non-overlapping windows of T steps until n_segments.
+
+    An episode that ends (terminates) before T steps gives no window and is skipped, so a
+    behaviour's pool holds only episodes that lasted at least T steps (a hopper that falls at
+    once contributes nothing).
+
+    Raises:
+        RuntimeError: if :data:`MAX_SHORT_EPISODES` episodes in a row end before T steps.
+    """
     parts: dict[str, list[np.ndarray]] = {k: [] for k in POOL_KEYS[:-1]}
-    have = 0
+    have, short = 0, 0
     while have < n_segments:
         (child,) = seeds.spawn(1)
         obs, _ = env.reset(seed=int(child.generate_state(1)[0]))
@@ -184,6 +196,14 @@ def _rollouts(env: Any, policy: Callable[[np.ndarray], np.ndarray], n_segments: 
                 ep[key].append(value)
             obs, done = nxt, term or trunc
         cut = (len(ep["obs"]) // T) * T
+        if cut == 0:
+            short += 1
+            if short >= MAX_SHORT_EPISODES:
+                raise RuntimeError(
+                    f"{short} episodes in a row ended before segment_len {T} steps (the last "
+                    f"after {len(ep['obs'])}): lower pool.segment_len or change the behaviour")
+            continue
+        short = 0
         for key in parts:
             arr = np.asarray(ep[key][:cut], dtype=np.float64)
             parts[key].append(arr.reshape(cut // T, T, *arr.shape[1:]))
