@@ -10,11 +10,15 @@ the hidden weights w (shape (k,)):
 
 - **overall label**: utility U = w·R; mu = 1.0 if U1 > U0, 0.0 if U0 > U1, 0.5 if
   |U1 - U0| <= ``equal_margin`` (rational), or drawn with P(mu = 1) = σ(β (U1 - U0)) when
-  ``beta`` is given (B-Pref's stochastic teacher);
+  ``beta`` is given (B-Pref's stochastic teacher); with ``eps_mistake`` > 0 a strict label is
+  then flipped with that probability (B-Pref's mistake teacher, ε = 0.1 in its preset);
 - **per-objective labels**: which segment the teacher prefers on objective i alone, i.e. the
   one with the larger return of the "goodness" g_i = sign(w_i) r_i (1.0 / 0.0; 0.5 within
   ``per_objective_margin``; None, no opinion, where w_i = 0). So for an objective the teacher
   wants less of (w_i < 0, e.g. speed for a cautious person) the slower segment is preferred.
+  With ``eps_mistake`` > 0 each strict per-objective label is flipped with that probability,
+  independently of the overall label and of each other: every judgement the person gives is
+  wrong as often, so the per-objective labels are not a cleaner channel than the click;
   ``mention="all"`` (default) labels every objective with w_i != 0; ``mention="reasons"``
   labels only those the answer's reasons name (the ``max_reasons`` largest contributions to
   the preferred side, as the text says them) and leaves the others None, as a person who
@@ -160,6 +164,9 @@ class MultiObjectiveTeacher:
         weights: hidden weights w, shape (k,), any sign (negative: less is better).
         features: the k objective names, in vector-reward order.
         beta: None for a rational teacher; else the rationality of a Bradley-Terry teacher.
+        eps_mistake: probability of flipping each strict label, the overall one and each
+            per-objective one independently (B-Pref's mistake teacher: 0.1). The text explains
+            the overall label as given, flipped or not.
         equal_margin: utility difference at or below which the segments count as equal.
         per_objective_margin: return difference at or below which an objective is a tie.
         highlight_len: L, length of a highlighted window (time steps; clipped to T).
@@ -183,6 +190,7 @@ class MultiObjectiveTeacher:
         features: Sequence[str],
         *,
         beta: float | None = None,
+        eps_mistake: float = 0.0,
         equal_margin: float = 0.0,
         per_objective_margin: float = 1e-9,
         highlight_len: int = 10,
@@ -201,6 +209,8 @@ class MultiObjectiveTeacher:
             )
         if beta is not None and not beta > 0:
             raise ValueError(f"beta must be > 0 or None (rational), got {beta}")
+        if not 0.0 <= eps_mistake <= 1.0:
+            raise ValueError(f"eps_mistake must be in [0, 1], got {eps_mistake}")
         if highlight_len < 1:
             raise ValueError(f"highlight_len must be >= 1, got {highlight_len}")
         if not 0.0 <= highlight_fraction <= 1.0:
@@ -212,6 +222,7 @@ class MultiObjectiveTeacher:
         self.weights = w
         self.features = features
         self.beta = beta
+        self.eps_mistake = float(eps_mistake)
         self.equal_margin = float(equal_margin)
         self.per_objective_margin = float(per_objective_margin)
         self.highlight_len = int(highlight_len)
@@ -259,6 +270,12 @@ class MultiObjectiveTeacher:
             return 0.5
         return 1.0 if diff > 0 else 0.0
 
+    def _mistake(self, label: float) -> float:
+        """``label`` flipped with probability ``eps_mistake`` if strict (no draw when 0)."""
+        if self.eps_mistake > 0 and label != 0.5 and self.rng.random() < self.eps_mistake:
+            return 1.0 - label
+        return label
+
     # ------------------------------------------------------------------ protocol
     def compare(self, query: Comparison) -> ComparisonAnswer:
         """Answer ``query`` (see the module docstring)."""
@@ -270,9 +287,11 @@ class MultiObjectiveTeacher:
         else:
             p1 = 1.0 / (1.0 + math.exp(-float(np.clip(self.beta * dU, -60, 60))))
             mu = 1.0 if self.rng.random() < p1 else 0.0
+        mu = self._mistake(mu)
         sign = np.sign(self.weights)
+        margin = self.per_objective_margin
         per = tuple(
-            None if s == 0 else self._label(float(s * d), self.per_objective_margin)
+            None if s == 0 else self._mistake(self._label(float(s * d), margin))
             for s, d in zip(sign, R[1] - R[0], strict=True)
         )
         if self.mention == "reasons":

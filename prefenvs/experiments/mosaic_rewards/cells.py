@@ -296,10 +296,9 @@ def fit_cell(data: dict[str, Any], task_index: int, teacher_name: str, seed: int
     scorer = Scorer(held, None, _NoEpic, pool_seed)
     sign = np.sign(np.asarray(task.weights, dtype=float))
     goodness = held["vector_rewards"].sum(axis=1) * sign  # (N, k)
-    beta, mention = TEACHERS[teacher_name]
     t = config.teacher
     teacher = MultiObjectiveTeacher(
-        task.weights, features, beta=beta, mention=mention, highlight_len=t.highlight_len,
+        task.weights, features, **TEACHERS[teacher_name], highlight_len=t.highlight_len,
         highlight_fraction=t.highlight_fraction, max_reasons=t.max_reasons,
         seed=int(np.random.SeedSequence([seed, 1]).generate_state(1)[0]))
     click_s = query_seconds("comparison", 2, watch, config.times)
@@ -347,7 +346,8 @@ def fit_cell(data: dict[str, Any], task_index: int, teacher_name: str, seed: int
                                None, time.perf_counter() - t0,
                                {"objective_spearman": "", **fit_record([fit])}))
         for cond, (highlights, inherit) in _MOSAIC_VARIANTS.items():
-            if cond not in config.conditions or (cond == "no_inheritance" and mention == "all"):
+            if cond not in config.conditions or (
+                    cond == "no_inheritance" and teacher.mention == "all"):
                 continue  # a teacher labelling every objective leaves nothing to inherit
             t0 = time.perf_counter()
             learner = _mosaic(config, features, dims, seed, highlights, inherit, parser,

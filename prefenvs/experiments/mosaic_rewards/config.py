@@ -50,14 +50,19 @@ CONDITIONS: tuple[str, ...] = ("preference", "mosaic_no_highlights", "mosaic", "
   labels μ given the objectives' predicted return differences (uses only the answers: what a
   learner could do to put the objectives on one scale)."""
 
-TeacherName = Literal["oracle", "noisy", "reasons"]
-TEACHERS: dict[str, tuple[float | None, str]] = {"oracle": (None, "all"), "noisy": (1.0, "all"),
-                                                  "reasons": (None, "reasons")}
-"""Teacher name -> (beta, mention) of :class:`oracles.MultiObjectiveTeacher`: the rational one,
-B-Pref's stochastic one (beta 1), and the rational one labelling only the objectives its
-reasons name (``mention="reasons"``, where μ inheritance acts; with "all" every objective of
-w_i != 0 has a label and ``no_inheritance`` equals ``mosaic_no_highlights``). The teacher has
-no B-Pref "mistake" preset (it offers rational and Bradley-Terry labels only)."""
+TeacherName = Literal["oracle", "noisy", "mistake", "reasons"]
+TEACHERS: dict[str, dict[str, Any]] = {
+    "oracle": {"mention": "all"},
+    "noisy": {"beta": 1.0, "mention": "all"},
+    "mistake": {"eps_mistake": 0.1, "mention": "all"},
+    "reasons": {"mention": "reasons"},
+}
+"""Teacher name -> the :class:`oracles.MultiObjectiveTeacher` arguments it sets: the rational
+one; B-Pref's stochastic one (beta 1); B-Pref's mistake one (every strict label, the overall
+one and each per-objective one independently, flipped with probability 0.1, B-Pref's ε); and
+the rational one labelling only the objectives its reasons name (``mention="reasons"``, where
+μ inheritance acts; with "all" every objective of w_i != 0 has a label and ``no_inheritance``
+equals ``mosaic_no_highlights``)."""
 
 METRICS: tuple[str, ...] = ("spearman", "pair_accuracy", "epic")
 """The scores of a combined reward on the held-out pool (EPIC needs the true reward as a
@@ -116,7 +121,7 @@ class MosaicRewardsConfig(PoolSeedsMixin, StrictModel):
 
     experiment: Literal["mosaic_rewards"] = "mosaic_rewards"
     tasks: list[MosaicTaskConfig] = Field(min_length=1)
-    teachers: list[TeacherName] = Field(["oracle", "noisy", "reasons"], min_length=1)
+    teachers: list[TeacherName] = Field(["oracle", "noisy", "mistake", "reasons"], min_length=1)
     conditions: list[Condition] = Field(list(CONDITIONS), min_length=2)
     budgets: list[int] = Field([10, 30, 100], min_length=1)
     """Answers per fit (the label ladder: every condition gets the same answers)."""

@@ -29,7 +29,8 @@ CORRIDOR = {"env_id": "prefenvs/SocialNav-v0", "weights": [0.2, 0.3, 0.3, -0.1, 
 
 def _tiny(tmp_path: Path) -> MosaicRewardsConfig:
     return MosaicRewardsConfig(
-        tasks=[CORRIDOR], teachers=["oracle", "reasons"], budgets=[6], person_minutes=[1.0],
+        tasks=[CORRIDOR], teachers=["oracle", "mistake", "reasons"], budgets=[6],
+        person_minutes=[1.0],
         seeds=[0, 1, 2], pool_seeds=[0],
         pool={"segments_per_behaviour": 24, "heldout_per_behaviour": 12, "segment_len": 10},
         fit={"n_members": 1, "hidden": [8], "max_minibatches": 2, "batch_size": 8},
@@ -46,15 +47,16 @@ def test_committed_config_validates():
     assert not set(config.replication.seeds) & set(config.seeds)
 
 
-def test_converged_config_is_declared_apart():
-    """The converged run's seeds and pools are none that an earlier MOSAIC run used."""
-    config = load_config(ROOT / "configs" / "mosaic_rewards_converged.yaml", MosaicRewardsConfig)
+@pytest.mark.parametrize("name", ["mosaic_rewards_converged.yaml", "mosaic_rewards_tasks.yaml"])
+def test_converged_configs_are_declared_apart(name):
+    """A converged run's seeds and pools are none that another MOSAIC tier-1 run used."""
+    config = load_config(ROOT / "configs" / name, MosaicRewardsConfig)
     assert config.fit.max_minibatches == 2000 and config.fit.max_epochs >= 2000
     assert config.effect_of_interest["spearman"] == 0.05 and config.replication is not None
     used_seeds: set[int] = set()
     used_pools: set[int] = set()
     for path in (ROOT / "configs").glob("mosaic_rewards*.yaml"):
-        if path.name == "mosaic_rewards_converged.yaml":
+        if path.name == name:
             continue
         other = load_config(path, MosaicRewardsConfig)
         used_seeds |= set(other.seeds) | set(other.replication.seeds if other.replication
@@ -88,11 +90,13 @@ def test_tiny_run_writes_every_file(tmp_path):
                  "replication/metrics.csv", "replication/tests.csv", "replication/table.md"):
         assert (out / name).is_file(), name
     rows = read_metrics(out / "metrics.csv")
-    # 3 seeds x 2 rungs x (7 conditions, + no_inheritance under the "reasons" teacher only)
-    assert len(rows) == 3 * 2 * (7 + 8)
-    assert {r["condition"] for r in rows if r["teacher"] == "oracle"} == {
-        "preference", "mosaic_no_highlights", "mosaic", "oracle_weights", "uniform_weights",
-        "fitted_weights", "mu_weights"}
+    # 3 seeds x 2 rungs x (7 conditions for oracle and mistake, + no_inheritance under the
+    # "reasons" teacher only)
+    assert len(rows) == 3 * 2 * (7 + 7 + 8)
+    for teacher in ("oracle", "mistake"):
+        assert {r["condition"] for r in rows if r["teacher"] == teacher} == {
+            "preference", "mosaic_no_highlights", "mosaic", "oracle_weights", "uniform_weights",
+            "fitted_weights", "mu_weights"}
     for r in rows:
         assert -1 <= r["spearman"] <= 1 and 0 <= r["pair_accuracy"] <= 1
     oracle = [r for r in rows if r["condition"] == "oracle_weights"]

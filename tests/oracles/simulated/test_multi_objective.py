@@ -74,6 +74,51 @@ def test_stochastic_labels_match_bradley_terry():
     assert stats.pearsonr(du, mus).statistic > 0.3
 
 
+def test_mistakes_flip_each_strict_label_independently_at_the_rate_asked(pairs):
+    eps = 0.1
+    teacher = MultiObjectiveTeacher(WEIGHTS, FEATURES, eps_mistake=eps, seed=3,
+                                    highlight_fraction=0)
+    rational = MultiObjectiveTeacher(WEIGHTS, FEATURES, text=False, highlight_fraction=0)
+    flips, flipped_texts, said = [], 0, 0  # flips: per answer, overall label then objectives
+    for r in pairs * 10:
+        a, truth = teacher.compare(_query(r)), rational.compare(_query(r))
+        labels = (a.mu, *a.per_objective)
+        flips.append([x != y for x, y in zip(labels, (truth.mu, *truth.per_objective),
+                                               strict=True)])
+        assert all(x in (0.0, 1.0) for x in labels)  # a flip is the other strict label
+        if a.mu != truth.mu:  # the text explains the label given, not the truth
+            flipped_texts += 1
+            said += parse(a.text, FEATURES).preference == a.mu
+    assert flipped_texts > 100 and said / flipped_texts >= 0.95
+    flips = np.array(flips)  # (2000, 6)
+    for column in flips.T:  # each label's flip count is Binomial(2000, eps)
+        assert stats.binomtest(int(column.sum()), len(column), eps).pvalue > 1e-3
+    # independence: the overall flip does not predict a per-objective one
+    both = flips[:, 0][:, None] & flips[:, 1:]
+    assert abs(both.mean() - eps * eps) < 0.01
+
+
+def test_no_mistakes_draw_nothing_and_a_tie_is_never_flipped():
+    r = np.zeros((2, T, 5))
+    always = MultiObjectiveTeacher(WEIGHTS, FEATURES, eps_mistake=1.0, text=False,
+                                   highlight_fraction=0).compare(_query(r))
+    assert always.mu == 0.5 and all(p == 0.5 for p in always.per_objective)
+    r[1] += 1.0  # every objective higher in the second segment; U1 > U0
+    a = MultiObjectiveTeacher(WEIGHTS, FEATURES, eps_mistake=1.0, text=False,
+                              highlight_fraction=0).compare(_query(r))
+    assert a.mu == 0.0 and a.per_objective == (0.0, 0.0, 0.0, 1.0, 0.0)
+    # eps 0 keeps the generator's stream exactly that of a teacher without the argument
+    plain = MultiObjectiveTeacher(WEIGHTS, FEATURES, seed=5)
+    zero = MultiObjectiveTeacher(WEIGHTS, FEATURES, seed=5, eps_mistake=0.0)
+    rng = np.random.default_rng(2)
+    for _ in range(20):
+        q = _query(rng.normal(size=(2, T, 5)))
+        assert plain.compare(q) == zero.compare(q)
+    for bad in (-0.1, 1.5, float("nan")):
+        with pytest.raises(ValueError, match="eps_mistake must be in"):
+            MultiObjectiveTeacher(WEIGHTS, FEATURES, eps_mistake=bad)
+
+
 def test_highlights_are_the_best_and_worst_windows(pairs):
     L = 5
     teacher = MultiObjectiveTeacher(WEIGHTS, FEATURES, highlight_len=L, seed=3, text=False)
