@@ -3,7 +3,7 @@
 # (every ensemble trains to 0.97 training accuracy or a cap of 2,000 minibatches; each fit's
 # stop reason and steps land in metrics.csv, fit_stopped / fit_minibatches).
 #
-# Declared before the run (2026-12-24 03:50 UTC):
+# Declared before the run (2026-12-24 03:37 UTC):
 # - questions, per task: does MOSAIC w/o highlights tie or beat Preference (held-out Spearman
 #   of the combined reward against w.r)? does the highlight term add anything (mosaic against
 #   mosaic_no_highlights)? is a gap in the weight estimate (oracle_weights against

@@ -1,11 +1,11 @@
 # MOSAIC tier 1 under B-Pref's imperfect teachers (issue 37): the stochastic one (noisy,
 # MultiObjectiveTeacher beta = 1 on w.R) and the mistake one (eps_mistake = 0.1: every strict
 # label, the overall one and each per-objective one independently, flipped with probability
-# 0.1; the text explains the label as given), on configs/mosaic_rewards_tasks.yaml's
-# MO-ButtonPress and mo-hopper-v5 (weights, pools), with its converged fits (0.97 training
-# accuracy or 2,000 minibatches; stop reasons in metrics.csv).
+# 0.1; the text explains the label as given), on the three tasks: the corridor and
+# configs/mosaic_rewards_tasks.yaml's MO-ButtonPress and mo-hopper-v5 (weights, pools), with
+# its converged fits (0.97 training accuracy or 2,000 minibatches; stop reasons in metrics.csv).
 #
-# Declared before the run (2026-12-24 04:15 UTC), before any cell of it ran:
+# Declared before the run (2026-12-24 03:41 UTC), before any cell of it ran:
 # - questions, per task and teacher: does MOSAIC w/o highlights tie or beat Preference under
 #   an imperfect teacher? does the highlight term add anything? oracle against text weights?
 #   The noisy teacher draws only mu at random (its per-objective labels are rational), so it
@@ -17,15 +17,19 @@
 #   held-out replication, declared here, seeds 960-965 on pools 26-27 (n = 6).
 # - size, on cost (not on any score): budgets 30 and 100 answers only (no 10-answer or
 #   minute rung), n = 12 + 6. A (task, teacher, seed) costs about 30 CPU-s on MO-ButtonPress
-#   and mo-hopper-v5 and 75-100 on the corridor (the timing cell and the converged corridor
-#   run): the corridor, first listed, was dropped at 04:35 UTC before any cell ran, as the
-#   three tasks needed about 40 min on 2 workers and the two about 17. So under these
-#   teachers nothing is claimed for the corridor (its noisy-teacher run is the capped
-#   configs/mosaic_rewards_noisy.yaml). n = 12 tells apart only differences of about 0.9
-#   seed SDs.
+#   and mo-hopper-v5 and 75 on the corridor (the timing cell and the converged corridor run),
+#   so about 40 min on 2 workers. n = 12 tells apart only differences of about 0.9 seed SDs.
+#   (A commit at 03:42 UTC dropped the corridor on a misread clock; it was restored at 03:44,
+#   before any cell ran. Nothing else changed.)
 #   prefenvs run configs/mosaic_rewards_teachers.yaml --out runs/mosaic_rewards_teachers
 experiment: mosaic_rewards
 tasks:
+  - env_id: prefenvs/SocialNav-v0          # task, goal, humans, speed, walls
+    weights: [0.2, 0.3, 0.3, -0.1, 0.1]    # configs/mosaic_ablation.yaml's cautious person
+    behaviours:                            # the reward-learning ladder's corridor pool
+      - {kind: random}
+      - {kind: sac, steps: 1000}
+      - {kind: sac, steps: 3000}
   - env_id: prefenvs/MO-ButtonPress-v0     # task, closeness, avoid_left
     weights: [0.6, 0.3, 0.1]               # the reward-learning ladder's
     env_kwargs: {max_episode_steps: 150}

@@ -180,6 +180,12 @@ class PreferenceLearner:
         """Steps since the last feedback round."""
         self.last_reward_update: TrainResult | None = None
         """Outcome of the latest reward update."""
+        self.reward_fits: list[dict[str, Any]] = []
+        """One record per ensemble fit, in order (:meth:`_record_fit`): ``round``,
+        ``timestep``, ``objective`` ("" for the one reward), ``answers`` (labels it was fitted
+        on), ``stopped`` ("target", "validation", "max_epochs" or "max_minibatches": only the
+        first two converged), ``epochs``, ``minibatches`` and training ``accuracy``. Saved with
+        the model, so a resumed run keeps the fits before its checkpoint."""
         self.dataset = PreferenceDataset()
         """Every labelled pair so far."""
         self.state_entropy = StateEntropy(k=self.knn_k)
@@ -488,11 +494,13 @@ class PreferenceLearner:
                     self.dataset.mu))
             self.last_reward_update = model.train_feedback(feedback,
                                                            **self._reward_fit_settings())
+            self._record_fit(self.last_reward_update, sum(len(f.labels) for f in feedback))
             relabel_replay_buffer(self.replay_buffer, model.predict)  # type: ignore[arg-type]
         elif len(self.dataset):
             assert self.dataset.seg0 is not None and self.dataset.seg1 is not None
             self.last_reward_update = model.train(self.dataset.seg0, self.dataset.seg1,
                                                   self.dataset.mu, **self._reward_fit_settings())
+            self._record_fit(self.last_reward_update, len(self.dataset))
             relabel_replay_buffer(self.replay_buffer, model.predict)  # type: ignore[arg-type]
         elif first:
             warnings.warn(
@@ -500,6 +508,13 @@ class PreferenceLearner:
                 "skipped); the agent goes on with an untrained reward model",
                 stacklevel=3,
             )
+
+    def _record_fit(self, result: TrainResult, answers: int, objective: str = "") -> None:
+        """Append one fit's outcome to :attr:`reward_fits`."""
+        self.reward_fits.append({
+            "round": self.rounds, "timestep": self.num_timesteps, "objective": objective,
+            "answers": int(answers), "stopped": result.stopped, "epochs": result.epochs,
+            "minibatches": result.minibatches, "accuracy": float(result.accuracy)})
 
     def _round_summary(self) -> str:
         acc = self.last_reward_update.accuracy if self.last_reward_update else float("nan")

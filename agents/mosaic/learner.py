@@ -302,6 +302,7 @@ class MOSAIC(PEBBLE):
             else:
                 result = ens.train(seg0, seg1, mu, **settings)
             self.objective_updates[j] = result
+            self._record_fit(result, len(data), self.features[j])
         done = [u for u in self.objective_updates if u is not None]
         if done:
             self.last_reward_update = TrainResult(

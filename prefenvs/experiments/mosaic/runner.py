@@ -353,7 +353,7 @@ def _train_one(data: dict[str, Any], task_index: int, condition: str, seed: int,
     recorder.close()
     result = {"task": task.env_id, "condition": condition, "seed": seed, "rows": rows,
               "seconds": run.seconds, "labels": model.labeled_feedback, "omega": weights,
-              "explanation": explanation}
+              "explanation": explanation, "reward_fits": list(model.reward_fits)}
     checkpoint.finish(result)
     return result
 

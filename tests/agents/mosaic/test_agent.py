@@ -57,6 +57,19 @@ def test_rounds_labels_and_weights(trained):
         assert len(store.answers()) == 12  # every answer went through the label store
 
 
+def test_every_objective_fit_is_recorded_with_why_it_stopped(trained):
+    model, _, _, _ = trained
+    fits = model.reward_fits
+    assert len(fits) == model.rounds * len(FEATURES)  # every objective fitted every round
+    assert [f["objective"] for f in fits[:5]] == list(FEATURES)
+    assert [f["round"] for f in fits] == [r for r in range(1, 4) for _ in FEATURES]
+    assert [f["answers"] for f in fits[::5]] == [4, 8, 12]  # reward_batch 4 a round
+    last = fits[-5:]
+    assert [f["accuracy"] for f in last] == [u.accuracy for u in model.objective_updates]
+    assert all(f["stopped"] in ("target", "max_epochs") for f in fits)  # 5 epochs, no bound
+    assert all(f["epochs"] <= 5 and f["minibatches"] >= f["epochs"] for f in fits)
+
+
 def test_pairs_carry_the_buffer_vectors(trained):
     model, _, _, _ = trained
     pairs = model._sample_candidates(6)
@@ -87,6 +100,7 @@ def test_save_load_round_trip(trained):
     np.testing.assert_allclose(loaded.reward_model.predict(rows), model.reward_model.predict(rows))
     np.testing.assert_allclose(loaded.reward_model.weights, model.reward_model.weights)
     assert loaded.feedback == model.feedback and loaded.features == FEATURES
+    assert loaded.reward_fits == model.reward_fits  # a resumed run keeps its fits' record
 
 
 def test_weighted_variance_brute_force():

@@ -204,3 +204,32 @@ def test_a_rerun_resumes_each_run_and_gives_the_same_files(run, tmp_path):
     assert out == copy
     assert (copy / "curves.csv").read_text() == (run / "curves.csv").read_text()
     assert (copy / "tests.csv").read_text() == (run / "tests.csv").read_text()
+    # the resumed learner kept the records of the fits before its checkpoint
+    assert (copy / "reward_fits.csv").read_text() == (run / "reward_fits.csv").read_text()
+
+
+def test_every_reward_fit_is_recorded_and_its_stops_counted(run):
+    """reward_fits.csv holds each learner's fits round by round (one per objective for
+    MOSAIC); the stop summary is recounted from it by hand."""
+    fits = _read(run / "reward_fits.csv")
+    # max_feedback 4, reward_batch 2: two rounds a run; MOSAIC fits its 5 objectives a round
+    for condition, per_round in (("preference", 1), ("mosaic_no_highlights", 5)):
+        for seed in (0, 1, 2):
+            mine = [f for f in fits if f["condition"] == condition and int(f["seed"]) == seed]
+            assert [int(f["round"]) for f in mine] == [1] * per_round + [2] * per_round
+            assert [int(f["answers"]) for f in mine] == [2] * per_round + [4] * per_round
+    assert {f["objective"] for f in fits if f["condition"] == "preference"} == {""}
+    stops = {r["condition"]: r for r in _read(run / "reward_fit_stops.csv")}
+    for condition, row in stops.items():
+        mine = [f for f in fits if f["condition"] == condition]
+        assert int(row["fits"]) == len(mine) and int(row["runs"]) == 3
+        for reason in ("target", "max_epochs", "max_minibatches"):
+            assert int(row[reason]) == sum(f["stopped"] == reason for f in mine)
+        converged = [f["stopped"] == "target" for f in mine]
+        assert math.isclose(float(row["converged_share"]), np.mean(converged), abs_tol=1e-4)
+        last = [all(f["stopped"] == "target" for f in mine
+                    if int(f["seed"]) == s and f["round"] == "2") for s in (0, 1, 2)]
+        assert math.isclose(float(row["last_round_converged_share"]), np.mean(last),
+                            abs_tol=1e-4)
+        assert float(row["min_accuracy"]) == round(min(float(f["accuracy"]) for f in mine), 4)
+    assert (run / "reward_fit_stops.md").read_text().count("\n") == 2 + len(stops)

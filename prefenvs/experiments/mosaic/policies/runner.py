@@ -6,7 +6,10 @@ and, per (task, seed), SAC on the true w·r (the normaliser and the ceiling's cu
 return of uniform random actions on the same evaluation episodes. It writes ``config.yaml``,
 ``labels.sqlite``, ``curves.csv`` (every evaluation, long format, SAC's rows with condition
 "sac"), ``metrics.csv`` (one row per final run), ``tests.csv``, ``power.csv``, ``table.md``,
-``conclusions.md``, ``learning_curves.png`` and ``summary.md``; with ``replication`` the
+``conclusions.md``, ``learning_curves.png``, ``summary.md`` and, from every reward fit's
+record, ``reward_fits.csv`` with ``reward_fit_stops.csv`` / ``.md`` (how many fits reached
+their accuracy target and how many a cap: :mod:`~prefenvs.experiments.mosaic.policies.fits`);
+with ``replication`` the
 held-out seeds run into ``replication/`` (the same files; the normaliser there is the held-out
 seeds' own SAC) and every claim of the primary is checked there (``replication_claims.csv``).
 """
@@ -21,6 +24,13 @@ from prefenvs.experiments.claims import seed_span
 from prefenvs.experiments.common.learning import make_sac, open_run, run_learner
 from prefenvs.experiments.common.replication import replicate
 from prefenvs.experiments.mosaic.policies.config import MosaicPoliciesConfig
+from prefenvs.experiments.mosaic.policies.fits import (
+    FIT_FIELDS,
+    STOP_FIELDS,
+    fit_rows,
+    stop_summary,
+    stop_table,
+)
 from prefenvs.experiments.mosaic.policies.report import (
     BASELINE,
     CLAIMS_FIELDS,
@@ -42,7 +52,13 @@ from prefenvs.experiments.mosaic.runner import (
     evaluation_rows,
     task_envs,
 )
-from prefenvs.experiments.runs import map_runs, start_run_folder, write_csv, write_summary
+from prefenvs.experiments.runs import (
+    map_runs,
+    start_run_folder,
+    write_csv,
+    write_summary,
+    write_text,
+)
 
 __all__ = ["run_cells", "run_mosaic_policies"]
 
@@ -129,6 +145,12 @@ def run_cells(config: MosaicPoliciesConfig, out: Path, verbose: int = 0
     tests = paired_tests(rows, config)
     write_csv(out / "tests.csv", tests, TEST_FIELDS)
     write_csv(out / "power.csv", power_rows(rows, config), POWER_FIELDS)
+    fits = fit_rows(results)
+    if fits:  # runs finished before learners kept their fits' records have none
+        stops = stop_summary(fits)
+        write_csv(out / "reward_fits.csv", fits, FIT_FIELDS)
+        write_csv(out / "reward_fit_stops.csv", stops, STOP_FIELDS)
+        write_text(out / "reward_fit_stops.md", stop_table(stops) + "\n")
     write_curves(curves, config, out / "learning_curves.png")
     write_report(out)
     return rows, tests
@@ -165,7 +187,8 @@ def run_mosaic_policies(config: MosaicPoliciesConfig, out_dir: str | Path, verbo
         "## Conclusions", "", (out / "conclusions.md").read_text(), *checks,
         "## Table", "", (out / "table.md").read_text(), "",
         "Files: `config.yaml`, `labels.sqlite`, `curves.csv`, `metrics.csv`, `tests.csv`, "
-        "`power.csv`, `table.md`, `conclusions.md`, `learning_curves.png`, `summary.md`"
+        "`power.csv`, `table.md`, `conclusions.md`, `learning_curves.png`, `summary.md`, "
+        "`reward_fits.csv`, `reward_fit_stops.csv`, `reward_fit_stops.md`"
         + (", `replication/`, `replication_claims.csv`" if config.replication else "") + ".",
         ""]
     write_summary(out / "summary.md", lines)
