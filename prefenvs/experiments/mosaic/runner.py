@@ -11,8 +11,10 @@ by default: ``weighted_mosaic_preference_variance`` (the older Σ_i w_i Var P_i 
 ``mosaic_uniform_weights`` (Ω_w fixed to 1/k instead of the text's),
 ``weighted_mosaic_literal_variance`` (the paper's variance formula read literally, the spread of
 the objective estimates) and ``weighted_mosaic_no_inheritance`` (unlabelled objectives dropped
-instead of inheriting μ; with ``teacher.mention: reasons`` the inheritance ablation). The MOSAIC
-conditions ask
+instead of inheriting μ; with ``teacher.mention: reasons`` the inheritance ablation) and
+``mosaic_oracle_weights`` (MOSAIC w/o highlights with Ω_w fixed to the true |w| / Σ|w|, the
+teacher's weights in the objectives' goodness coordinates: a bound on what a better weight
+estimate could add, not one of the paper's conditions). The MOSAIC conditions ask
 :class:`oracles.MultiObjectiveTeacher` with the same hidden weights. Every (task, condition,
 seed) trains in its own process; the evaluation runs the deterministic policy and sums the
 objective vector of each episode.
@@ -28,6 +30,7 @@ returns, ``weighted_total`` the hidden-weight sum w·R), ``table.md`` (final eva
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, Literal
 
@@ -62,9 +65,12 @@ __all__ = ["MosaicAblationConfig", "TaskConfig", "MultiObjectiveTeacherConfig",
 
 Condition = Literal["preference", "mosaic_no_highlights", "mosaic", "weighted_mosaic",
                     "weighted_mosaic_preference_variance", "mosaic_uniform_weights",
-                    "weighted_mosaic_literal_variance", "weighted_mosaic_no_inheritance"]
+                    "weighted_mosaic_literal_variance", "weighted_mosaic_no_inheritance",
+                    "mosaic_oracle_weights"]
 CONDITIONS: tuple[str, ...] = ("preference", "mosaic_no_highlights", "mosaic", "weighted_mosaic")
 """The paper's four conditions (Table I), the default."""
+ORACLE_WEIGHTS = "oracle"
+"""``CONDITION_SETTINGS``' stand-in for the true |w| / Σ|w| (a task's, so not a constant)."""
 CONDITION_SETTINGS: dict[str, dict[str, Any]] = {
     "mosaic_no_highlights": {"use_highlights": False, "query_sampling": "variance"},
     "mosaic": {"use_highlights": True, "query_sampling": "variance"},
@@ -77,8 +83,25 @@ CONDITION_SETTINGS: dict[str, dict[str, Any]] = {
         "use_highlights": True, "query_sampling": "literal_weighted_variance"},
     "weighted_mosaic_no_inheritance": {
         "use_highlights": True, "query_sampling": "weighted_variance", "inherit_mu": False},
+    "mosaic_oracle_weights": {"use_highlights": False, "query_sampling": "variance",
+                              "weights": ORACLE_WEIGHTS},
 }
-""":class:`agents.MOSAIC` arguments of each MOSAIC condition (``weights`` default "language")."""
+""":class:`agents.MOSAIC` arguments of each MOSAIC condition (``weights`` default "language";
+:data:`ORACLE_WEIGHTS` stands for the task's |w| / Σ|w|, :func:`condition_settings`)."""
+
+
+def condition_settings(condition: str, weights: Sequence[float]) -> dict[str, Any]:
+    """:class:`agents.MOSAIC`'s arguments of a MOSAIC ``condition`` on a task of ``weights``.
+
+    The text's Ω_w (``weights="language"``) unless the condition fixes it; the oracle's is
+    |w| / Σ|w| (each objective's model measures goodness sign(w_i) r_i, so the true
+    combination has the magnitudes as weights).
+    """
+    settings: dict[str, Any] = {"weights": "language", **CONDITION_SETTINGS[condition]}
+    if settings["weights"] == ORACLE_WEIGHTS:
+        w = np.abs(np.asarray(weights, dtype=float))
+        settings["weights"] = (w / w.sum()).tolist()
+    return settings
 
 
 class TaskConfig(StrictModel):
@@ -320,8 +343,7 @@ def _train_one(data: dict[str, Any], task_index: int, condition: str, seed: int,
     def build() -> Any:
         if learner is PEBBLE:
             return PEBBLE("MlpPolicy", env, recorder, **common)
-        settings = {"weights": "language", **config.mosaic.model_dump(),
-                    **CONDITION_SETTINGS[condition]}
+        settings = {**config.mosaic.model_dump(), **condition_settings(condition, w)}
         return MOSAIC("MlpPolicy", env, recorder, features=features, **settings, **common)
 
     def evaluate(model: Any, rows: list[dict[str, Any]], step: int) -> None:

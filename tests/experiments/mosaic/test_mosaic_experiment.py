@@ -70,3 +70,38 @@ eval_episodes: 1
         assert float(final["value"]) == pytest.approx(sum(parts))
     summary = (out / "summary.md").read_text()
     assert summary.count("You care most about") == 2  # Step D for both weighted_mosaic seeds
+
+
+
+def test_oracle_weights_condition_trains_on_the_true_weights_throughout():
+    """``mosaic_oracle_weights`` is MOSAIC w/o highlights whose Ω_w stays |w| / Σ|w| through
+    every feedback round (the text is still parsed, but never sets the weights)."""
+    import numpy as np
+
+    import prefenvs  # noqa: F401
+    from agents.common.text import features_for_env
+    from agents.mosaic import MOSAIC
+    from oracles import MultiObjectiveTeacher
+    from prefenvs.envs.multi_objective import make_mosaic_env
+    from prefenvs.experiments.mosaic.runner import condition_settings
+
+    w = [0.2, 0.3, 0.3, -0.1, 0.1]
+    oracle = [0.2, 0.3, 0.3, 0.1, 0.1]
+    features = features_for_env("prefenvs/SocialNav-v0")
+
+    def learned(condition: str) -> MOSAIC:
+        model = MOSAIC("MlpPolicy", make_mosaic_env("prefenvs/SocialNav-v0", np.array(w)),
+                       MultiObjectiveTeacher(w, features, seed=0), features=features, seed=0,
+                       learning_starts=32, unsup_steps=32, num_interact=40, reward_batch=2,
+                       max_feedback=4, segment_len=8, large_batch=2, reward_hidden=(8,),
+                       reward_max_epochs=2, batch_size=16, policy_kwargs={"net_arch": [16]},
+                       **condition_settings(condition, w))
+        return model.learn(160)
+
+    assert condition_settings("mosaic_oracle_weights", w) == {
+        **condition_settings("mosaic_no_highlights", w), "weights": oracle}
+    model = learned("mosaic_oracle_weights")
+    assert model.rounds == 2 and len(model.parsed_texts) == 4
+    np.testing.assert_allclose(model.reward_model.weights, oracle)
+    # the same learner with the text's Ω_w ends elsewhere
+    assert not np.allclose(learned("mosaic_no_highlights").reward_model.weights, oracle)

@@ -50,11 +50,23 @@ def run(tmp_path_factory) -> Path:
 
 
 @pytest.mark.parametrize("name", ["mosaic_policies_pilot.yaml", "mosaic_policies.yaml",
-                                  "mosaic_policies_inheritance.yaml"])
+                                  "mosaic_policies_inheritance.yaml",
+                                  "mosaic_policies_weights.yaml"])
 def test_shipped_configs_validate(name):
     kind, config = load_experiment_config(CONFIGS / name)
     assert kind.name == "mosaic_policies"
     assert config.effect_of_interest["normalized_return"] == 0.1
+
+
+def test_shipped_configs_use_seeds_no_other_one_used():
+    """Each tier-2 run (primary and held-out) is on seeds no other MOSAIC policy run used."""
+    seen: dict[int, str] = {}
+    for path in sorted(CONFIGS.glob("mosaic_policies*.yaml")):
+        _, config = load_experiment_config(path)
+        held = config.replication.seeds if config.replication else []
+        for seed in [*config.seeds, *held]:
+            assert seed not in seen, f"{path.name} reuses seed {seed} of {seen.get(seed)}"
+            seen[seed] = path.name
 
 
 def _config(**changes):
