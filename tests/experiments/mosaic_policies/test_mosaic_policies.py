@@ -51,7 +51,8 @@ def run(tmp_path_factory) -> Path:
 
 @pytest.mark.parametrize("name", ["mosaic_policies_pilot.yaml", "mosaic_policies.yaml",
                                   "mosaic_policies_inheritance.yaml",
-                                  "mosaic_policies_weights.yaml"])
+                                  "mosaic_policies_weights.yaml",
+                                  "mosaic_policies_fit_audit.yaml"])
 def test_shipped_configs_validate(name):
     kind, config = load_experiment_config(CONFIGS / name)
     assert kind.name == "mosaic_policies"
@@ -59,9 +60,15 @@ def test_shipped_configs_validate(name):
 
 
 def test_shipped_configs_use_seeds_no_other_one_used():
-    """Each tier-2 run (primary and held-out) is on seeds no other MOSAIC policy run used."""
+    """Each tier-2 run (primary and held-out) is on seeds no other MOSAIC policy run used;
+    the fit audit, which claims nothing, re-runs some of the Table I run's primary seeds."""
     seen: dict[int, str] = {}
+    _, audit = load_experiment_config(CONFIGS / "mosaic_policies_fit_audit.yaml")
+    _, table_one = load_experiment_config(CONFIGS / "mosaic_policies.yaml")
+    assert set(audit.seeds) <= set(table_one.seeds) and audit.replication is None
     for path in sorted(CONFIGS.glob("mosaic_policies*.yaml")):
+        if path.name == "mosaic_policies_fit_audit.yaml":
+            continue
         _, config = load_experiment_config(path)
         held = config.replication.seeds if config.replication else []
         for seed in [*config.seeds, *held]:
