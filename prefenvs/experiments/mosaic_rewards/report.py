@@ -27,7 +27,7 @@ from prefenvs.experiments.runs import read_csv_typed, write_text
 __all__ = ["COMPARISON_FIELDS", "FIELDS", "STOP_FIELDS", "TEST_FIELDS", "TEST_KEYS",
            "claims_table", "conclusions", "contributions_table", "mosaic_rewards_table",
            "paired_tests", "pool_contributions", "read_metrics", "read_tests", "stop_reasons",
-           "verdict_comparison", "write_comparison", "write_report"]
+           "verdict_comparison", "write_comparison", "write_report", "write_stop_reasons"]
 
 FIELDS = ["task", "teacher", "ladder", "budget", "condition", "seed", "pool_seed", "answers",
           "person_seconds", *METRICS, "omega_angle", "omega", "objective_spearman",
@@ -221,8 +221,8 @@ CLAIMS_FIELDS = [*TEST_KEYS, *CLAIM_FIELDS]
 COMPARISON_FIELDS = ["condition", "baseline", "answers", "capped", "converged",
                      "converged_held_out"]
 """Columns of ``capped_vs_converged.csv``."""
-STOP_FIELDS = ["condition", "answers", "ensembles", "target", "max_epochs", "max_minibatches",
-               "median_minibatches", "max_minibatches_taken"]
+STOP_FIELDS = ["task", "teacher", "condition", "answers", "ensembles", "target", "max_epochs",
+               "max_minibatches", "median_minibatches", "max_minibatches_taken"]
 """Columns of ``stop_reasons.csv``."""
 
 
@@ -269,20 +269,23 @@ def stop_reasons(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     target; "max_epochs" and "max_minibatches" fits ended at a cap (not shown converged).
     """
     fitted = ("preference", "mosaic_no_highlights", "mosaic", "no_inheritance")
-    groups: dict[tuple[str, float], list[tuple[str, int]]] = {}
+    groups: dict[tuple[str, str, str, float], list[tuple[str, int]]] = {}
+    first_seen: dict[tuple[str, str], int] = {}
     for r in rows:
         if r["condition"] not in fitted or r["ladder"] != "labels":
             continue
+        first_seen.setdefault((r["task"], r["teacher"]), len(first_seen))
         pairs = zip(str(r["fit_stopped"]).split(";"), str(r["fit_minibatches"]).split(";"),
                     strict=True)
-        groups.setdefault((r["condition"], float(r["budget"])), []).extend(
-            (s, int(k)) for s, k in pairs if s != "none")
+        groups.setdefault((r["task"], r["teacher"], r["condition"], float(r["budget"])),
+                          []).extend((s, int(k)) for s, k in pairs if s != "none")
     out = []
-    for (cond, budget), fits in sorted(groups.items(),
-                                       key=lambda g: (fitted.index(g[0][0]), g[0][1])):
+    for (task, teacher, cond, budget), fits in sorted(groups.items(), key=lambda g: (
+            first_seen[g[0][:2]], fitted.index(g[0][2]), g[0][3])):
         steps = [k for _, k in fits]
         reasons = [s for s, _ in fits]
-        out.append({"condition": cond, "answers": f"{budget:g}", "ensembles": len(fits),
+        out.append({"task": task, "teacher": teacher, "condition": cond,
+                    "answers": f"{budget:g}", "ensembles": len(fits),
                     **{s: reasons.count(s) for s in ("target", "max_epochs", "max_minibatches")},
                     "median_minibatches": f"{float(np.median(steps)):g}",
                     "max_minibatches_taken": max(steps)})
@@ -308,5 +311,13 @@ def write_comparison(folder: str | Path, capped: str | Path, metric: str = "spea
     write_csv(folder / "capped_vs_converged.csv", verdict_comparison(
         read_tests(capped / "tests.csv"), read_tests(folder / "tests.csv"), claims, metric),
         COMPARISON_FIELDS)
+    write_stop_reasons(folder)
+
+
+def write_stop_reasons(folder: str | Path) -> None:
+    """Write ``stop_reasons.csv`` (:func:`stop_reasons`) from a run folder's ``metrics.csv``."""
+    from prefenvs.experiments.runs import write_csv
+
+    folder = Path(folder)
     write_csv(folder / "stop_reasons.csv", stop_reasons(read_metrics(folder / "metrics.csv")),
               STOP_FIELDS)

@@ -30,6 +30,7 @@ from prefenvs.experiments.mosaic_rewards.report import (
     paired_tests,
     pool_contributions,
     write_report,
+    write_stop_reasons,
 )
 from prefenvs.experiments.runs import start_run_folder, write_csv, write_summary, write_text
 
@@ -70,6 +71,7 @@ def run_mosaic_rewards(config: MosaicRewardsConfig, out_dir: str | Path, verbose
         write_text(out / "replication_claims.md", claims_table(claims, config.family[0])
                                                    + "\n")
     write_report(out, config.family[0])
+    write_stop_reasons(out)
     cell_s = [r["fit_seconds"] for r in rows]
     lines = [
         "# MOSAIC's rewards on fixed segment pools (tier 1)", "",
