@@ -4,7 +4,7 @@
 # paper condition: a bound on what a better weight estimate could add), and both against
 # Preference, at configs/mosaic_policies.yaml's task, w, budget (5,000 steps, 60 queries) and
 # settings. Every run keeps its reward fits' records (reward_fits.csv, reward_fit_stops.csv).
-# Declared before the run (2026-12-24 03:52 UTC), before any of these seeds ran:
+# Declared before the run (2026-12-24 03:45 UTC), before any of these seeds ran:
 # - the bound 0.1 of the normalized return; one Holm family of the three contrasts below;
 #   the raw w.R and Total secondary, with configs/mosaic_policies.yaml's bounds.
 # - seeds no MOSAIC policy run used (pilot 400-403, Table I 500-640 and 700-759, inheritance
