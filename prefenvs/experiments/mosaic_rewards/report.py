@@ -27,7 +27,8 @@ from prefenvs.experiments.runs import read_csv_typed, write_text
 __all__ = ["COMPARISON_FIELDS", "FIELDS", "STOP_FIELDS", "TEST_FIELDS", "TEST_KEYS",
            "claims_table", "conclusions", "contributions_table", "mosaic_rewards_table",
            "paired_tests", "pool_contributions", "read_metrics", "read_tests", "stop_reasons",
-           "verdict_comparison", "write_comparison", "write_report", "write_stop_reasons"]
+           "SUMMARY_CONTRASTS", "SUMMARY_FIELDS", "verdict_comparison", "verdict_summary",
+           "write_comparison", "write_report", "write_stop_reasons", "write_verdict_summary"]
 
 FIELDS = ["task", "teacher", "ladder", "budget", "condition", "seed", "pool_seed", "answers",
           "person_seconds", *METRICS, "omega_angle", "omega", "objective_spearman",
@@ -258,6 +259,66 @@ def verdict_comparison(capped: Sequence[Mapping[str, Any]],
                                     f"(n = {int(held[k]['other_n'])})") if k in held
                                    else "no claim to check"}
             for k in keys]
+
+
+SUMMARY_FIELDS = ["task", "teacher", "condition", "baseline", "rung", "primary", "held_out"]
+"""Columns of ``verdicts.csv``."""
+SUMMARY_CONTRASTS: tuple[tuple[str, str], ...] = (
+    ("mosaic_no_highlights", "preference"), ("mosaic", "preference"),
+    ("mosaic", "mosaic_no_highlights"), ("oracle_weights", "mosaic_no_highlights"),
+    ("fitted_weights", "oracle_weights"))
+"""The issue's questions: MOSAIC against Preference, the highlight term, the weight estimate
+(oracle against text Ω_w) and the objectives' scales (fitted against oracle weights)."""
+
+
+def verdict_summary(tests: Sequence[Mapping[str, Any]],
+                    claims: Sequence[Mapping[str, Any]] = (), metric: str = "spearman",
+                    contrasts: Sequence[tuple[str, str]] = SUMMARY_CONTRASTS
+                    ) -> list[dict[str, Any]]:
+    """One row per task, teacher, contrast of ``contrasts`` and rung that the run tested.
+
+    ``primary`` is the verdict written "verdict mean [95 % CI] (n = ...)"; ``held_out`` the
+    claim's status on the held-out run ("no claim to check" for an ``undecided`` verdict,
+    "no replication" where ``claims`` is empty).
+    """
+    def key(t: Mapping[str, Any]) -> tuple[Any, ...]:
+        return (t["task"], t["teacher"], t["condition"], t["baseline"], t["ladder"],
+                float(t["budget"]))
+
+    held = {key(c): c for c in claims if c["metric"] == metric}
+    order = {pair: i for i, pair in enumerate(contrasts)}
+    first: dict[tuple[str, str], int] = {}
+    picked = []
+    for t in tests:
+        if t["metric"] == metric and (t["condition"], t["baseline"]) in order:
+            first.setdefault((t["task"], t["teacher"]), len(first))
+            picked.append(t)
+    picked.sort(key=lambda t: (first[(t["task"], t["teacher"])],
+                               order[(t["condition"], t["baseline"])],
+                               t["ladder"] != "labels", float(t["budget"])))
+    out = []
+    for t in picked:
+        c = held.get(key(t))
+        status = ("no replication" if not claims else "no claim to check" if c is None else
+                  f"{c['status']}: {c['other_verdict']} {float(c['other_mean_diff']):+.2f} "
+                  f"(n = {int(c['other_n'])})")
+        out.append({"task": t["task"], "teacher": t["teacher"], "condition": t["condition"],
+                    "baseline": t["baseline"], "rung": _rung(t), "primary": _verdict(t),
+                    "held_out": status})
+    return out
+
+
+def write_verdict_summary(folder: str | Path, metric: str = "spearman") -> None:
+    """Write ``verdicts.csv`` (:func:`verdict_summary`) from a run folder's tests and claims."""
+    from prefenvs.experiments.runs import write_csv
+
+    folder = Path(folder)
+    claims_path = folder / "replication_claims.csv"
+    claims = read_csv_typed(claims_path, ints={"n", "other_n"}, text={
+        "task", "teacher", "ladder", "metric", "condition", "baseline", "claim",
+        "other_verdict", "status"}) if claims_path.is_file() else []
+    write_csv(folder / "verdicts.csv", verdict_summary(read_tests(folder / "tests.csv"),
+                                                       claims, metric), SUMMARY_FIELDS)
 
 
 def stop_reasons(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:

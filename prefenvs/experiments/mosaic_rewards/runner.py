@@ -31,6 +31,7 @@ from prefenvs.experiments.mosaic_rewards.report import (
     pool_contributions,
     write_report,
     write_stop_reasons,
+    write_verdict_summary,
 )
 from prefenvs.experiments.runs import start_run_folder, write_csv, write_summary, write_text
 
@@ -72,6 +73,7 @@ def run_mosaic_rewards(config: MosaicRewardsConfig, out_dir: str | Path, verbose
                                                    + "\n")
     write_report(out, config.family[0])
     write_stop_reasons(out)
+    write_verdict_summary(out, config.family[0])
     cell_s = [r["fit_seconds"] for r in rows]
     lines = [
         "# MOSAIC's rewards on fixed segment pools (tier 1)", "",
