@@ -1,0 +1,71 @@
+"""Every decimal number in the docs' prose traces to a data file its section names, or is in
+the ledger of untraced numbers (tools/prose_numbers.py), and the ledger only shrinks."""
+
+import importlib.util
+import sys
+from pathlib import Path
+
+TOOL = Path(__file__).resolve().parents[1] / "tools" / "prose_numbers.py"
+spec = importlib.util.spec_from_file_location("prose_numbers", TOOL)
+prose_numbers = importlib.util.module_from_spec(spec)
+sys.modules["prose_numbers"] = prose_numbers  # its dataclass looks its module up
+spec.loader.exec_module(prose_numbers)
+
+
+def test_the_pages_and_the_ledger_of_untraced_numbers_agree():
+    diff = prose_numbers.differences(prose_numbers.ledger_rows(prose_numbers.scan()))
+    assert not diff, "\n".join(diff)
+
+
+def _site(tmp_path: Path, page: str) -> Path:
+    (tmp_path / "docs" / "results" / "run").mkdir(parents=True)
+    (tmp_path / "docs" / "results" / "run" / "tests.csv").write_text(
+        "condition,mean_diff\nmosaic,-0.08734\npreference,0.5\n")
+    (tmp_path / "README.md").write_text("# Project\n\nNothing measured here.\n")
+    (tmp_path / "docs" / "page.md").write_text(page)
+    return tmp_path
+
+
+def test_a_number_traces_only_to_a_file_its_own_section_names(tmp_path):
+    root = _site(tmp_path, """# Page
+
+## Named
+
+MOSAIC is 0.09 behind (`results/run/tests.csv`), and 0.087 at three decimals; 0.088 is not
+in the file, nor is 0.9.
+
+```yaml
+target: 0.97   # code is not prose
+```
+
+<!-- table: results/run/tests.csv -->
+| condition | mean_diff |
+| mosaic | 1.234 |
+<!-- /table -->
+
+## Unnamed
+
+The same 0.09 here names no file.
+""")
+    found = {(n.section, n.text): n.traced for n in prose_numbers.scan(root)}
+    assert found == {("Named", "0.09"): True, ("Named", "0.087"): True,
+                     ("Named", "0.088"): False, ("Named", "0.9"): False,
+                     ("Unnamed", "0.09"): False}
+
+
+def test_a_new_untraced_number_or_a_stale_ledger_entry_fails_the_check(tmp_path):
+    root = _site(tmp_path, "# Page\n\nA rate of 0.42 from nowhere.\n")
+    ledger = tmp_path / "ledger.csv"
+    rows = prose_numbers.ledger_rows(prose_numbers.scan(root))
+    assert rows == [{"page": "docs/page.md", "section": "Page", "number": "0.42",
+                     "count": "1"}]
+    ledger.write_text(prose_numbers.ledger_text(rows))
+    assert prose_numbers.differences(rows, ledger) == []
+    (tmp_path / "docs" / "page.md").write_text("# Page\n\nA rate of 0.42, and 0.43.\n")
+    grown = prose_numbers.ledger_rows(prose_numbers.scan(root))
+    (new,) = prose_numbers.differences(grown, ledger)
+    assert "0.43 is untraced" in new
+    (tmp_path / "docs" / "page.md").write_text("# Page\n\nNo rate (`results/run/`).\n")
+    (stale,) = prose_numbers.differences(prose_numbers.ledger_rows(
+        prose_numbers.scan(root)), ledger)
+    assert "0.42 is listed 1 more times" in stale
