@@ -11,6 +11,12 @@ tests), outside code blocks, inline code, ``{include}`` blocks, tables generated
 (each checked against its CSVs by its own tool). Only numbers with a decimal point count:
 integers in prose are mostly counts, seeds and settings.
 
+A trace is necessary, not sufficient: it says the value is in the named data, not that it was
+computed from it, and a large file (a ladder's metrics.csv holds thousands of values) matches
+many two-decimal numbers by chance. Sentences whose numbers matter are still checked one by
+one against their CSVs (``tests/experiments/test_docs_claims.py``, each kind's committed-
+results tests).
+
 A number that traces to nothing is *untraced*. ``docs/untraced_numbers.csv`` lists every
 untraced number as it stands (page, section, number, how often): a ledger of the numbers
 still without data behind them. ``--check`` fails when a page has an untraced number the
