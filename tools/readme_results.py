@@ -287,12 +287,44 @@ def mosaic() -> str:
             f"(n = {conv[0]['n']}): MOSAIC w/o highlights minus Preference "
             f"{conv_pick('mosaic_no_highlights', 'preference')}; the highlight term minus none "
             f"{conv_pick('mosaic', 'mosaic_no_highlights')}; {c_held} of its {c_claims} "
-            f"Spearman claims held on the {c_n} held-out seeds declared with it. Only the "
-            f"corridor and the oracle teacher were run, so nothing is claimed for other tasks "
-            f"or teachers. The 3-seed policy-level ablation, whose order reversed on other "
-            f"seeds, is withdrawn"
+            f"Spearman claims held on the {c_n} held-out seeds declared with it."
+            f"{mosaic_elsewhere()} The 3-seed policy-level ablation, whose order reversed on "
+            f"other seeds, is withdrawn"
             + ("; the policies are tested in the next item."
                if (RESULTS / "mosaic_policies" / "tests.csv").is_file() else "."))
+
+
+def mosaic_elsewhere() -> str:
+    """Tier 1 on the other tasks and under the imperfect teachers (converged fits), or "".
+
+    From each committed run's ``verdicts.csv`` (primary verdicts with their held-out status):
+    MOSAIC w/o highlights against Preference and the highlight term, at 100 answers.
+    """
+    names = {"prefenvs/MO-ButtonPress-v0": "MO-ButtonPress", "mo-hopper-v5": "mo-hopper-v5",
+             "prefenvs/SocialNav-v0": "the corridor"}
+    parts = []
+    for folder, what in (("mosaic_rewards_tasks", "the oracle teacher"),
+                         ("mosaic_rewards_teachers", "B-Pref's noisy and mistake teachers")):
+        path = RESULTS / folder / "verdicts.csv"
+        if not path.is_file():
+            continue
+        rows = [r for r in read_csv(path) if r["rung"] == "100 answers"]
+        n = re.search(r"n = (\d+)", rows[0]["primary"]).group(1) if rows else "0"
+
+        def say(cond: str, base: str, rows: list[dict[str, str]] = rows) -> str:
+            return "; ".join(
+                f"{names.get(r['task'], r['task'])}"
+                + (f" ({r['teacher']})" if folder == "mosaic_rewards_teachers" else "")
+                + f" `{r['primary'].split(' (n')[0]}` ({r['held_out'].split(' (n')[0]})"
+                for r in rows if (r["condition"], r["baseline"]) == (cond, base))
+
+        parts.append(
+            f" Under {what}, with the same converged fits on new seeds and pools (n = {n} a "
+            f"cell; the held-out status in parentheses), at 100 answers: MOSAIC w/o highlights "
+            f"minus Preference {say('mosaic_no_highlights', 'preference')}; the highlight term "
+            f"minus none {say('mosaic', 'mosaic_no_highlights')}.")
+    return "".join(parts) or (" Only the corridor and the oracle teacher were run, so "
+                              "nothing is claimed for other tasks or teachers.")
 
 
 def mosaic_policies() -> str:
