@@ -311,10 +311,13 @@ def mosaic_elsewhere() -> str:
         rows = [r for r in read_csv(path) if r["rung"] == "100 answers"]
         n = re.search(r"n = (\d+)", rows[0]["primary"]).group(1) if rows else "0"
 
-        def say(cond: str, base: str, rows: list[dict[str, str]] = rows) -> str:
+        teachers = len({r["teacher"] for r in rows}) > 1
+
+        def say(cond: str, base: str, rows: list[dict[str, str]] = rows,
+                teachers: bool = teachers) -> str:
             return "; ".join(
                 f"{names.get(r['task'], r['task'])}"
-                + (f" ({r['teacher']})" if folder == "mosaic_rewards_teachers" else "")
+                + (f" ({r['teacher']})" if teachers else "")
                 + f" `{r['primary'].split(' (n')[0]}` ({r['held_out'].split(' (n')[0]})"
                 for r in rows if (r["condition"], r["baseline"]) == (cond, base))
 
