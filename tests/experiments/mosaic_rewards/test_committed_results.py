@@ -24,7 +24,12 @@ from prefenvs.experiments.mosaic_rewards.report import (
 ROOT = Path(__file__).resolve().parents[3]
 RESULTS = [(ROOT / "docs" / "results" / name, ROOT / "configs" / f"{name}.yaml")
            for name in ("mosaic_rewards", "mosaic_rewards_reasons", "mosaic_rewards_noisy",
-                        "mosaic_rewards_converged")]
+                        "mosaic_rewards_converged", "mosaic_rewards_tasks",
+                        "mosaic_rewards_teachers")
+           if (ROOT / "docs" / "results" / name / "metrics.csv").is_file()]
+CONVERGED = [p for p in (ROOT / "docs" / "results" / name for name in (
+    "mosaic_rewards_converged", "mosaic_rewards_tasks", "mosaic_rewards_teachers"))
+    if (p / "metrics.csv").is_file()]
 
 
 @pytest.mark.parametrize(("folder", "config_path"), RESULTS, ids=lambda p: Path(p).name)
@@ -44,7 +49,8 @@ def test_tables_are_generated_from_the_csvs(folder, config_path, assert_same_tes
 
 @pytest.mark.parametrize(("name", "primary"), [
     ("mosaic_rewards", "mosaic_rewards"), ("mosaic_rewards_rep20", "mosaic_rewards"),
-    ("mosaic_rewards_converged", "mosaic_rewards_converged")])
+    ("mosaic_rewards_converged", "mosaic_rewards_converged"),
+    ("mosaic_rewards_tasks", "mosaic_rewards_tasks")])
 def test_replication_claims_are_the_held_out_runs(name, primary):
     """Each replication checks its primary (both capped ones ``mosaic_rewards``'s tests)."""
     from prefenvs.experiments.claims import check_claims
@@ -83,3 +89,39 @@ def test_converged_comparison_and_stop_reasons_are_generated():
     stops = stop_reasons(read_metrics(folder / "metrics.csv"))
     assert read_csv(folder / "stop_reasons.csv") == [
         {k: str(r[k]) for k in STOP_FIELDS} for r in stops]
+
+
+@pytest.mark.parametrize("folder", CONVERGED, ids=lambda p: p.name)
+def test_stop_reasons_and_verdicts_are_generated(folder):
+    """docs/mosaic.md's stop-reason and verdict tables are their run's CSVs' data: the stop
+    reasons recounted from metrics.csv, each verdict and held-out status from tests.csv and
+    replication_claims.csv."""
+    from prefenvs.experiments.mosaic_rewards.report import (
+        STOP_FIELDS,
+        SUMMARY_FIELDS,
+        stop_reasons,
+        verdict_summary,
+    )
+
+    def read_csv(path: Path) -> list[dict[str, str]]:
+        with path.open(newline="") as fh:
+            return list(csv.DictReader(fh))
+
+    rows = read_metrics(folder / "metrics.csv")
+    assert read_csv(folder / "stop_reasons.csv") == [
+        {k: str(r[k]) for k in STOP_FIELDS} for r in stop_reasons(rows)]
+    # one count per ensemble: Preference 1 and a MOSAIC fit 1 per objective, every seed
+    for r in read_csv(folder / "stop_reasons.csv"):
+        k = len(next(m for m in rows if m["task"] == r["task"]
+                     and m["condition"] == "mosaic")["fit_stopped"].split(";"))
+        per_seed = 1 if r["condition"] == "preference" else k
+        assert int(r["ensembles"]) == per_seed * len({m["seed"] for m in rows})
+        assert int(r["ensembles"]) == sum(int(r[s]) for s in ("target", "max_epochs",
+                                                              "max_minibatches"))
+    if not (folder / "verdicts.csv").is_file():
+        return
+    claims_path = folder / "replication_claims.csv"
+    claims = read_csv(claims_path) if claims_path.is_file() else []
+    assert read_csv(folder / "verdicts.csv") == [
+        {k: str(r[k]) for k in SUMMARY_FIELDS}
+        for r in verdict_summary(read_tests(folder / "tests.csv"), claims)]
