@@ -1,8 +1,8 @@
 # An audit of configs/mosaic_policies.yaml's reward fits (issue 37: its runs did not record
 # whether each reward update reached its 0.97 training-accuracy target or its 50-epoch cap).
-# The same config on its first 12 primary seeds (500-511), re-run now that every learner keeps
+# The same config on its first 8 primary seeds (500-507), re-run now that every learner keeps
 # its fits' records (reward_fits.csv, reward_fit_stops.csv). No claim is made on it: its seeds
-# are the primary's, and its tests (n = 12) are descriptive. Its curves show whether the
+# are the primary's, and its tests (n = 8) are descriptive. Its curves show whether the
 # committed runs reproduce on this machine (they were trained on an AVX2-only CPU; this one
 # has AVX512), so whether these fits are the committed runs' own or runs like them.
 #   nice -n 19 prefenvs run configs/mosaic_policies_fit_audit.yaml --out runs/mosaic_policies_fit_audit
@@ -11,7 +11,7 @@ tasks:
   - env_id: prefenvs/SocialNav-v0          # task, goal, humans, speed, walls
     weights: [0.2, 0.3, 0.3, -0.1, 0.1]    # a cautious person: keep away from people, not fast
 conditions: [preference, mosaic_no_highlights, mosaic, weighted_mosaic]
-seeds: [500, 501, 502, 503, 504, 505, 506, 507, 508, 509, 510, 511]
+seeds: [500, 501, 502, 503, 504, 505, 506, 507]
 total_timesteps: 5000
 teacher:
   highlight_len: 10
