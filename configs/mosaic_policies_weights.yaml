@@ -12,7 +12,7 @@
 # - size: configs/mosaic_policies.yaml's power.csv (its paired SDs 0.22-0.29) asks 57 paired
 #   seeds for MOSAIC w/o highlights vs Preference at the bound and power 0.8; the oracle
 #   contrast has no pilot, so its SD is assumed alike. First declared at n = 64 + 40 (03:45
-#   UTC); cut at 04:02 UTC, before any of its runs started, to 48 + 24 so that the run ends
+#   UTC); cut at 04:01 UTC, before any of its runs started, to 48 + 24 so that the run ends
 #   in this session (the tier-1 teachers run took longer than planned): at the assumed SD the
 #   primary's power at the bound is about 0.7 and the held-out seeds' about 0.4, so a missed
 #   replication is weak evidence.
