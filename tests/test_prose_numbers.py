@@ -69,3 +69,25 @@ def test_a_new_untraced_number_or_a_stale_ledger_entry_fails_the_check(tmp_path)
     (stale,) = prose_numbers.differences(prose_numbers.ledger_rows(
         prose_numbers.scan(root)), ledger)
     assert "0.42 is listed 1 more times" in stale
+
+
+def test_the_numbers_prose_writes_are_found_and_versions_links_and_code_are_not():
+    def found(text: str) -> list[str]:
+        return [m.group() for m in prose_numbers.DECIMAL.finditer(prose_numbers.visible(text))]
+
+    assert found("1.10-1.59x faster, 0.81-0.98x slower") == ["1.10", "1.59", "0.81", "0.98"]
+    assert found("hit rates .133 and .30, a rate of 1.5e-3, −0.05 behind") == [
+        ".133", ".30", "1.5e-3", "−0.05"]
+    assert found("torch 2.13.0, v0.5, [a run](results/0.5/x.csv), https://arxiv.org/abs/2106.05"
+                 "091 and `0.97` in code") == []
+    assert prose_numbers.traces("0.09", [0.085]) and not prose_numbers.traces("0.09", [0.0849])
+    assert prose_numbers.traces("1.5e-3", [0.00152]) and not prose_numbers.traces("1.5e-3",
+                                                                                  [0.0016])
+    assert prose_numbers.traces("−0.05", [0.05]) and prose_numbers.traces(".30", [0.3])
+
+
+def test_a_page_names_data_with_a_relative_path(tmp_path):
+    root = _site(tmp_path, "# Page\n\n<!-- table: ../docs/results/run/tests.csv -->\n"
+                           "<!-- /table -->\n\nMOSAIC is 0.087 behind.\n")
+    (number,) = prose_numbers.scan(root)
+    assert number.traced

@@ -21,13 +21,15 @@ A number that traces to nothing is *untraced*. ``docs/untraced_numbers.csv`` lis
 untraced number as it stands (page, section, number, how often): a ledger of the numbers
 still without data behind them. ``--check`` fails when a page has an untraced number the
 ledger does not list (a new number needs its data file named in its section, or it must go)
-and when the ledger lists one that is gone (a fixed number leaves the ledger), so the ledger
-only shrinks. ``tests/test_prose_numbers.py`` runs the check.
+and when the ledger lists one that is gone (a fixed number leaves the ledger).
+``tests/test_prose_numbers.py`` runs the check. Rewriting the ledger drops what is gone; it
+adds a number only with ``--allow-new``, a deliberate act that shows in review.
 
 Usage::
 
-    python tools/prose_numbers.py            # rewrite the ledger from the pages
-    python tools/prose_numbers.py --check    # exit 1 and name every difference
+    python tools/prose_numbers.py               # drop fixed numbers from the ledger
+    python tools/prose_numbers.py --allow-new   # also list new untraced numbers
+    python tools/prose_numbers.py --check       # exit 1 and name every difference
 """
 
 from __future__ import annotations
@@ -47,15 +49,20 @@ LEDGER = ROOT / "docs" / "untraced_numbers.csv"
 LEDGER_FIELDS = ["page", "section", "number", "count"]
 DATA_SUFFIXES = (".csv", ".md", ".yaml", ".json")
 
-DECIMAL = re.compile(r"(?<![\w.\-+−])[-+−]?\d+\.\d+(?![\w.]*\d)")
-"""A decimal number in prose (not part of a version, a path or a longer token)."""
-ANY_NUMBER = re.compile(r"[-+−]?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?")
-REFERENCE = re.compile(r"(?<![\w/])((?:docs/|bench/)?results/[\w./-]*[\w/]|configs/[\w./-]+\.yaml)")
+DECIMAL = re.compile(r"(?<![\w.])[-+−]?\d*\.\d+(?:[eE][-+−]?\d+)?(?![\w.]*\d)")
+"""A decimal number in prose: "0.05", "-0.09", ".133", "1.5e-3", and both ends of a range
+"1.10-1.59x" (the second read as -1.59: the sign does not matter); not a version's or a
+longer token's part ("2.13.0", "v0.5")."""
+ANY_NUMBER = re.compile(r"[-+−]?\d*\.?\d+(?:[eE][-+−]?\d+)?")
+REFERENCE = re.compile(r"(?<![\w/])((?:\.\./)*(?:docs/|bench/)?results/[\w./-]*[\w/]"
+                       r"|(?:\.\./)*configs/[\w./-]+\.yaml)")
 HIDDEN = (re.compile(r"^(```|~~~).*?^\1", re.S | re.M),                     # code, {include}
           re.compile(r"<!-- table:.*?<!-- /table -->", re.S),                 # doc_tables
           re.compile(r"<!-- results: tools/readme_results.py -->.*?<!-- /results -->", re.S),
           re.compile(r"<!--.*?-->", re.S),                                     # comments
-          re.compile(r"`[^`\n]*`"))                                            # inline code
+          re.compile(r"`[^`\n]*`"),                                            # inline code
+          re.compile(r"\]\([^)\s]*\)"),                                        # link targets
+          re.compile(r"https?://\S+"))                                         # bare URLs
 HEADING = re.compile(r"^#{1,6} .*$", re.M)
 
 
@@ -108,7 +115,7 @@ def _values(path: Path, cache: dict[Path, set[float]]) -> set[float]:
         values: set[float] = set()
         for f in files:
             for m in ANY_NUMBER.finditer(f.read_text(encoding="utf-8", errors="replace")):
-                values.add(abs(float(m.group().replace("−", "-"))))
+                values.add(abs(_number(m.group())))
         cache[path] = values
     return cache[path]
 
@@ -125,11 +132,21 @@ def named_files(section: str, page: Path, root: Path = ROOT) -> list[Path]:
     return out
 
 
+def _number(text: str) -> float:
+    return float(text.replace("−", "-"))
+
+
 def traces(text: str, values: Iterable[float]) -> bool:
-    """Whether ``text`` (a printed decimal) is some value rounded to its decimals."""
-    digits = len(text.split(".")[1])
-    x = abs(float(text.replace("−", "-")))
-    return any(abs(round(v, digits) - x) < 0.5 * 10.0 ** -(digits + 3) for v in values)
+    """Whether ``text`` (a printed decimal) is some value rounded to its printed digits.
+
+    "0.09" is any value in [0.085, 0.095]; "1.5e-3" any in [1.45e-3, 1.55e-3] (the sign
+    aside). The half-way value counts, whichever way it was rounded.
+    """
+    mantissa, _, exponent = text.lower().replace("−", "-").partition("e")
+    digits = len(mantissa.split(".")[1])
+    half = 0.5 * 10.0 ** (int(exponent or 0) - digits)
+    x = abs(_number(text))
+    return any(abs(v - x) <= half * (1 + 1e-9) for v in values)
 
 
 def visible(body: str) -> str:
@@ -192,17 +209,25 @@ def differences(rows: list[dict[str, str]], ledger: Path = LEDGER) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Rewrite the ledger, or with ``--check`` print each difference and return 1."""
+    """Rewrite the ledger (new numbers only with ``--allow-new``), or ``--check`` it."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--check", action="store_true", help="fail on any difference")
+    parser.add_argument("--allow-new", action="store_true",
+                        help="list new untraced numbers in the ledger too")
     args = parser.parse_args(argv)
     numbers = scan()
     rows = ledger_rows(numbers)
+    diff = differences(rows)
     if args.check:
-        diff = differences(rows)
         for line in diff:
             print(line)
         return 1 if diff else 0
+    new = [line for line in diff if " is untraced " in line]
+    if new and not args.allow_new:
+        for line in new:
+            print(line)
+        print("the ledger was not rewritten: name the data, or pass --allow-new")
+        return 1
     LEDGER.write_text(ledger_text(rows), encoding="utf-8")
     traced = sum(n.traced for n in numbers)
     print(f"{traced} of {len(numbers)} prose numbers traced; {len(numbers) - traced} untraced "

@@ -326,8 +326,12 @@ def mosaic_elsewhere() -> str:
             f"cell; the held-out status in parentheses), at 100 answers: MOSAIC w/o highlights "
             f"minus Preference {say('mosaic_no_highlights', 'preference')}; the highlight term "
             f"minus none {say('mosaic', 'mosaic_no_highlights')}.")
-    return "".join(parts) or (" Only the corridor and the oracle teacher were run, so "
-                              "nothing is claimed for other tasks or teachers.")
+    if not parts:
+        return (" Only the corridor and the oracle teacher were run, so nothing is claimed "
+                "for other tasks or teachers.")
+    if not (RESULTS / "mosaic_rewards_teachers" / "verdicts.csv").is_file():
+        parts.append(" Nothing is claimed for teachers other than the oracle.")
+    return "".join(parts)
 
 
 def mosaic_policies() -> str:

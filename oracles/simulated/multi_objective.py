@@ -17,8 +17,11 @@ the hidden weights w (shape (k,)):
   ``per_objective_margin``; None, no opinion, where w_i = 0). So for an objective the teacher
   wants less of (w_i < 0, e.g. speed for a cautious person) the slower segment is preferred.
   With ``eps_mistake`` > 0 each strict per-objective label is flipped with that probability,
-  independently of the overall label and of each other: every judgement the person gives is
-  wrong as often, so the per-objective labels are not a cleaner channel than the click;
+  independently of the overall label and of each other: every label the person gives is wrong
+  as often, so the per-objective labels are not a cleaner channel than the click. The
+  highlights are not corrupted: they come from the true returns even where the objective's
+  label was flipped, so under this teacher a learner that reads highlights has one channel
+  without mistakes (a highlight can contradict a flipped label);
   ``mention="all"`` (default) labels every objective with w_i != 0; ``mention="reasons"``
   labels only those the answer's reasons name (the ``max_reasons`` largest contributions to
   the preferred side, as the text says them) and leaves the others None, as a person who
@@ -166,7 +169,7 @@ class MultiObjectiveTeacher:
         beta: None for a rational teacher; else the rationality of a Bradley-Terry teacher.
         eps_mistake: probability of flipping each strict label, the overall one and each
             per-objective one independently (B-Pref's mistake teacher: 0.1). The text explains
-            the overall label as given, flipped or not.
+            the overall label as given, flipped or not; the highlights stay truthful.
         equal_margin: utility difference at or below which the segments count as equal.
         per_objective_margin: return difference at or below which an objective is a tie.
         highlight_len: L, length of a highlighted window (time steps; clipped to T).

@@ -174,7 +174,8 @@ def _rollouts(env: Any, policy: Callable[[np.ndarray], np.ndarray], n_segments: 
               seeds: np.random.SeedSequence) -> dict[str, np.ndarray]:
     """Episodes of ``policy`` cut into non-overlapping windows of T steps until n_segments.
 
-    An episode that ends (terminates) before T steps gives no window and is skipped, so a
+    An episode that ends (terminated or truncated) before T steps gives no window and is
+    skipped, so a
     behaviour's pool holds only episodes that lasted at least T steps (a hopper that falls at
     once contributes nothing).
 

@@ -121,7 +121,7 @@ class MosaicRewardsConfig(PoolSeedsMixin, StrictModel):
 
     experiment: Literal["mosaic_rewards"] = "mosaic_rewards"
     tasks: list[MosaicTaskConfig] = Field(min_length=1)
-    teachers: list[TeacherName] = Field(["oracle", "noisy", "mistake", "reasons"], min_length=1)
+    teachers: list[TeacherName] = Field(["oracle", "noisy", "reasons"], min_length=1)
     conditions: list[Condition] = Field(list(CONDITIONS), min_length=2)
     budgets: list[int] = Field([10, 30, 100], min_length=1)
     """Answers per fit (the label ladder: every condition gets the same answers)."""

@@ -272,20 +272,22 @@ SUMMARY_CONTRASTS: tuple[tuple[str, str], ...] = (
 
 
 def verdict_summary(tests: Sequence[Mapping[str, Any]],
-                    claims: Sequence[Mapping[str, Any]] = (), metric: str = "spearman",
+                    claims: Sequence[Mapping[str, Any]] | None = None,
+                    metric: str = "spearman",
                     contrasts: Sequence[tuple[str, str]] = SUMMARY_CONTRASTS
                     ) -> list[dict[str, Any]]:
     """One row per task, teacher, contrast of ``contrasts`` and rung that the run tested.
 
     ``primary`` is the verdict written "verdict mean [95 % CI] (n = ...)"; ``held_out`` the
-    claim's status on the held-out run ("no claim to check" for an ``undecided`` verdict,
-    "no replication" where ``claims`` is empty).
+    claim's status on the held-out run: "no claim to check" for an ``undecided`` verdict,
+    "no replication" where ``claims`` is None (no replication ran; an empty list means one ran
+    and no claim was made).
     """
     def key(t: Mapping[str, Any]) -> tuple[Any, ...]:
         return (t["task"], t["teacher"], t["condition"], t["baseline"], t["ladder"],
                 float(t["budget"]))
 
-    held = {key(c): c for c in claims if c["metric"] == metric}
+    held = {key(c): c for c in claims or () if c["metric"] == metric}
     order = {pair: i for i, pair in enumerate(contrasts)}
     first: dict[tuple[str, str], int] = {}
     picked = []
@@ -299,7 +301,7 @@ def verdict_summary(tests: Sequence[Mapping[str, Any]],
     out = []
     for t in picked:
         c = held.get(key(t))
-        status = ("no replication" if not claims else "no claim to check" if c is None else
+        status = ("no replication" if claims is None else "no claim to check" if c is None else
                   f"{c['status']}: {c['other_verdict']} {float(c['other_mean_diff']):+.2f} "
                   f"(n = {int(c['other_n'])})")
         out.append({"task": t["task"], "teacher": t["teacher"], "condition": t["condition"],
@@ -316,7 +318,7 @@ def write_verdict_summary(folder: str | Path, metric: str = "spearman") -> None:
     claims_path = folder / "replication_claims.csv"
     claims = read_csv_typed(claims_path, ints={"n", "other_n"}, text={
         "task", "teacher", "ladder", "metric", "condition", "baseline", "claim",
-        "other_verdict", "status"}) if claims_path.is_file() else []
+        "other_verdict", "status"}) if claims_path.is_file() else None
     write_csv(folder / "verdicts.csv", verdict_summary(read_tests(folder / "tests.csv"),
                                                        claims, metric), SUMMARY_FIELDS)
 

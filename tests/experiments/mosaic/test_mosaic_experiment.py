@@ -85,7 +85,7 @@ def test_oracle_weights_condition_trains_on_the_true_weights_throughout():
     from prefenvs.envs.multi_objective import make_mosaic_env
     from prefenvs.experiments.mosaic.runner import condition_settings
 
-    w = [0.2, 0.3, 0.3, -0.1, 0.1]
+    w = [0.4, 0.6, 0.6, -0.2, 0.2]  # sum |w| = 2: the oracle's weights are normalized
     oracle = [0.2, 0.3, 0.3, 0.1, 0.1]
     features = features_for_env("prefenvs/SocialNav-v0")
 

@@ -242,6 +242,7 @@ def test_every_reward_fit_is_recorded_and_its_stops_counted(run):
     for condition, row in stops.items():
         mine = [f for f in fits if f["condition"] == condition]
         assert int(row["fits"]) == len(mine) and int(row["runs"]) == 3
+        assert int(row["complete_runs"]) == 3  # rounds 1 and 2 recorded for every seed
         for reason in ("target", "max_epochs", "max_minibatches"):
             assert int(row[reason]) == sum(f["stopped"] == reason for f in mine)
         converged = [f["stopped"] == "target" for f in mine]
@@ -252,3 +253,22 @@ def test_every_reward_fit_is_recorded_and_its_stops_counted(run):
                             abs_tol=1e-4)
         assert float(row["min_accuracy"]) == round(min(float(f["accuracy"]) for f in mine), 4)
     assert (run / "reward_fit_stops.md").read_text().count("\n") == 2 + len(stops)
+
+
+def test_a_run_whose_records_miss_its_first_rounds_is_not_counted_complete():
+    from prefenvs.experiments.mosaic.policies.fits import fit_rows, stop_summary
+
+    def fit(round_: int, stopped: str) -> dict:
+        return {"round": round_, "timestep": 500 * round_, "objective": "", "answers": round_,
+                "stopped": stopped, "epochs": 3, "minibatches": 9, "accuracy": 0.9}
+
+    results = [
+        {"task": "t", "condition": "preference", "seed": 0,
+         "reward_fits": [fit(1, "target"), fit(2, "max_epochs")]},
+        {"task": "t", "condition": "preference", "seed": 1,  # resumed: round 1 unrecorded
+         "reward_fits": [fit(2, "target"), fit(3, "target")]},
+        {"task": "t", "condition": "sac", "seed": 0}]  # the baseline fits no reward
+    (row,) = stop_summary(fit_rows(results))
+    assert (row["runs"], row["complete_runs"], row["fits"]) == (2, 1, 4)
+    assert (row["target"], row["max_epochs"], row["converged_share"]) == (3, 1, 0.75)
+    assert row["last_round_converged_share"] == 0.5  # seed 0's last round hit the cap

@@ -118,10 +118,8 @@ def test_stop_reasons_and_verdicts_are_generated(folder):
         assert int(r["ensembles"]) == per_seed * len({m["seed"] for m in rows})
         assert int(r["ensembles"]) == sum(int(r[s]) for s in ("target", "max_epochs",
                                                               "max_minibatches"))
-    if not (folder / "verdicts.csv").is_file():
-        return
     claims_path = folder / "replication_claims.csv"
-    claims = read_csv(claims_path) if claims_path.is_file() else []
+    claims = read_csv(claims_path) if claims_path.is_file() else None
     assert read_csv(folder / "verdicts.csv") == [
         {k: str(r[k]) for k in SUMMARY_FIELDS}
         for r in verdict_summary(read_tests(folder / "tests.csv"), claims)]

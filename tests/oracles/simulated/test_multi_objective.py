@@ -107,13 +107,15 @@ def test_no_mistakes_draw_nothing_and_a_tie_is_never_flipped():
     a = MultiObjectiveTeacher(WEIGHTS, FEATURES, eps_mistake=1.0, text=False,
                               highlight_fraction=0).compare(_query(r))
     assert a.mu == 0.0 and a.per_objective == (0.0, 0.0, 0.0, 1.0, 0.0)
-    # eps 0 keeps the generator's stream exactly that of a teacher without the argument
-    plain = MultiObjectiveTeacher(WEIGHTS, FEATURES, seed=5)
+    # eps 0 draws nothing from the teacher's generator, so the answers of every teacher made
+    # before the argument existed are unchanged
     zero = MultiObjectiveTeacher(WEIGHTS, FEATURES, seed=5, eps_mistake=0.0)
-    rng = np.random.default_rng(2)
-    for _ in range(20):
-        q = _query(rng.normal(size=(2, T, 5)))
-        assert plain.compare(q) == zero.compare(q)
+    state = zero.rng.bit_generator.state
+    assert [zero._mistake(x) for x in (0.0, 0.5, 1.0)] == [0.0, 0.5, 1.0]
+    assert zero.rng.bit_generator.state == state
+    some = MultiObjectiveTeacher(WEIGHTS, FEATURES, seed=5, eps_mistake=0.5)
+    some._mistake(1.0)
+    assert some.rng.bit_generator.state != state  # a draw moves the stream
     for bad in (-0.1, 1.5, float("nan")):
         with pytest.raises(ValueError, match="eps_mistake must be in"):
             MultiObjectiveTeacher(WEIGHTS, FEATURES, eps_mistake=bad)

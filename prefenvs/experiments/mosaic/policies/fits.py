@@ -23,10 +23,12 @@ FIT_FIELDS = ["task", "condition", "seed", "round", "timestep", "objective", "an
 it was fitted on, ``accuracy`` its training accuracy)."""
 CONVERGED = ("target", "validation")
 """Stop reasons of a fit that converged (the others are caps)."""
-STOP_FIELDS = ["task", "condition", "runs", "fits", "target", "validation", "max_epochs",
-               "max_minibatches", "converged_share", "last_round_converged_share",
+STOP_FIELDS = ["task", "condition", "runs", "complete_runs", "fits", "target", "validation",
+               "max_epochs", "max_minibatches", "converged_share", "last_round_converged_share",
                "median_accuracy", "min_accuracy"]
 """Columns of ``reward_fit_stops.csv``: per (task, condition), how many fits ended each way;
+``complete_runs`` counts the runs whose records cover every round from the first (a run
+resumed from a checkpoint older than the records has only its later rounds);
 ``last_round_converged_share`` is the share of runs whose final round's fits (the reward the
 policy trains on last) all converged."""
 
@@ -57,11 +59,14 @@ def stop_summary(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
         last_ok = [all(f["stopped"] in CONVERGED for f in seed_fits
                        if int(f["round"]) == max(int(g["round"]) for g in seed_fits))
                    for seed_fits in by_seed.values()]
+        complete = sum({int(f["round"]) for f in seed_fits}
+                       == set(range(1, max(int(f["round"]) for f in seed_fits) + 1))
+                       for seed_fits in by_seed.values())
         count = {reason: sum(f["stopped"] == reason for f in fits)
                  for reason in ("target", "validation", "max_epochs", "max_minibatches")}
         accuracy = [float(f["accuracy"]) for f in fits]
         out.append({"task": task, "condition": condition, "runs": len(by_seed),
-                    "fits": len(fits), **count,
+                    "complete_runs": complete, "fits": len(fits), **count,
                     "converged_share": round((count["target"] + count["validation"])
                                              / len(fits), 4),
                     "last_round_converged_share": round(sum(last_ok) / len(last_ok), 4),
@@ -72,13 +77,15 @@ def stop_summary(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
 
 def stop_table(summary: Sequence[Mapping[str, Any]]) -> str:
     """The summary as a markdown table (one row per task and condition)."""
-    head = ["task", "condition", "runs", "fits", "target", "max_epochs", "max_minibatches",
-            "converged", "last round converged", "median accuracy", "min accuracy"]
+    head = ["task", "condition", "runs (complete)", "fits", "target", "validation",
+            "max_epochs", "max_minibatches", "converged", "last round converged",
+            "median accuracy", "min accuracy"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for s in summary:
         lines.append("| " + " | ".join([
-            s["task"], s["condition"], str(s["runs"]), str(s["fits"]), str(s["target"]),
-            str(s["max_epochs"]), str(s["max_minibatches"]),
+            s["task"], s["condition"], f"{s['runs']} ({s['complete_runs']})", str(s["fits"]),
+            str(s["target"]), str(s["validation"]), str(s["max_epochs"]),
+            str(s["max_minibatches"]),
             f"{float(s['converged_share']):.0%}", f"{float(s['last_round_converged_share']):.0%}",
             f"{float(s['median_accuracy']):.3f}", f"{float(s['min_accuracy']):.3f}"]) + " |")
     return "\n".join(lines)

@@ -187,8 +187,9 @@ def run_mosaic_policies(config: MosaicPoliciesConfig, out_dir: str | Path, verbo
         "## Conclusions", "", (out / "conclusions.md").read_text(), *checks,
         "## Table", "", (out / "table.md").read_text(), "",
         "Files: `config.yaml`, `labels.sqlite`, `curves.csv`, `metrics.csv`, `tests.csv`, "
-        "`power.csv`, `table.md`, `conclusions.md`, `learning_curves.png`, `summary.md`, "
-        "`reward_fits.csv`, `reward_fit_stops.csv`, `reward_fit_stops.md`"
+        "`power.csv`, `table.md`, `conclusions.md`, `learning_curves.png`, `summary.md`"
+        + (", `reward_fits.csv`, `reward_fit_stops.csv`, `reward_fit_stops.md`"
+           if (out / "reward_fits.csv").is_file() else "")
         + (", `replication/`, `replication_claims.csv`" if config.replication else "") + ".",
         ""]
     write_summary(out / "summary.md", lines)
