@@ -175,9 +175,8 @@ def _rollouts(env: Any, policy: Callable[[np.ndarray], np.ndarray], n_segments: 
     """Episodes of ``policy`` cut into non-overlapping windows of T steps until n_segments.
 
     An episode that ends (terminated or truncated) before T steps gives no window and is
-    skipped, so a
-    behaviour's pool holds only episodes that lasted at least T steps (a hopper that falls at
-    once contributes nothing).
+    skipped, so a behaviour's pool holds only episodes that lasted at least T steps (a hopper
+    that falls at once contributes nothing).
 
     Raises:
         RuntimeError: if :data:`MAX_SHORT_EPISODES` episodes in a row end before T steps.
