@@ -160,7 +160,7 @@ def test_kill_9_and_ctrl_c_then_the_same_command_ends_as_an_uninterrupted_run(
     _wait_for(proc, lambda: answers() >= 9)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
-    assert proc.returncode == 130
+    assert proc.returncode == 130, err
     line, = err.strip().splitlines()  # one line, no traceback
     assert line.startswith("interrupted at step ") and line.endswith(
         "; run the same command again to resume"), line
