@@ -25,11 +25,9 @@ ROOT = Path(__file__).resolve().parents[3]
 RESULTS = [(ROOT / "docs" / "results" / name, ROOT / "configs" / f"{name}.yaml")
            for name in ("mosaic_rewards", "mosaic_rewards_reasons", "mosaic_rewards_noisy",
                         "mosaic_rewards_converged", "mosaic_rewards_tasks",
-                        "mosaic_rewards_teachers")
-           if (ROOT / "docs" / "results" / name / "metrics.csv").is_file()]
-CONVERGED = [p for p in (ROOT / "docs" / "results" / name for name in (
-    "mosaic_rewards_converged", "mosaic_rewards_tasks", "mosaic_rewards_teachers"))
-    if (p / "metrics.csv").is_file()]
+                        "mosaic_rewards_teachers")]
+CONVERGED = [ROOT / "docs" / "results" / name for name in (
+    "mosaic_rewards_converged", "mosaic_rewards_tasks", "mosaic_rewards_teachers")]
 
 
 @pytest.mark.parametrize(("folder", "config_path"), RESULTS, ids=lambda p: Path(p).name)
@@ -50,7 +48,8 @@ def test_tables_are_generated_from_the_csvs(folder, config_path, assert_same_tes
 @pytest.mark.parametrize(("name", "primary"), [
     ("mosaic_rewards", "mosaic_rewards"), ("mosaic_rewards_rep20", "mosaic_rewards"),
     ("mosaic_rewards_converged", "mosaic_rewards_converged"),
-    ("mosaic_rewards_tasks", "mosaic_rewards_tasks")])
+    ("mosaic_rewards_tasks", "mosaic_rewards_tasks"),
+    ("mosaic_rewards_teachers", "mosaic_rewards_teachers")])
 def test_replication_claims_are_the_held_out_runs(name, primary):
     """Each replication checks its primary (both capped ones ``mosaic_rewards``'s tests)."""
     from prefenvs.experiments.claims import check_claims
@@ -123,3 +122,45 @@ def test_stop_reasons_and_verdicts_are_generated(folder):
     assert read_csv(folder / "verdicts.csv") == [
         {k: str(r[k]) for k in SUMMARY_FIELDS}
         for r in verdict_summary(read_tests(folder / "tests.csv"), claims)]
+
+
+def test_the_docs_read_of_the_other_tasks_and_teachers_is_their_verdicts():
+    """docs/mosaic.md's "Read" bullets for the two converged runs beyond the corridor state
+    these verdicts and held-out statuses."""
+    def verdicts(name: str) -> dict[tuple[str, ...], tuple[str, str]]:
+        with (ROOT / "docs" / "results" / name / "verdicts.csv").open(newline="") as fh:
+            return {(r["task"].split("/")[-1], r["teacher"], r["condition"], r["baseline"],
+                     r["rung"]): (r["primary"].split()[0], r["held_out"].split(":")[0])
+                    for r in csv.DictReader(fh)}
+
+    tasks = verdicts("mosaic_rewards_tasks")
+    bp, hop = "MO-ButtonPress-v0", "mo-hopper-v5"
+    for rung in ("10 answers", "30 answers"):
+        assert tasks[(bp, "oracle", "mosaic_no_highlights", "preference", rung)] == (
+            "equivalent", "held")
+    assert tasks[(bp, "oracle", "mosaic_no_highlights", "preference", "100 answers")] == (
+        "negligible", "held")
+    assert tasks[(bp, "oracle", "mosaic_no_highlights", "preference", "10 min")] == (
+        "worse", "held")
+    for rung in ("100 answers", "10 min"):
+        assert tasks[(hop, "oracle", "mosaic_no_highlights", "preference", rung)][0] == "worse"
+        for task in (bp, hop):
+            assert tasks[(task, "oracle", "mosaic", "preference", rung)][0] == "worse"
+    for task in (bp, hop):
+        assert tasks[(task, "oracle", "mosaic", "mosaic_no_highlights", "100 answers")][0] == \
+            "equivalent"
+        assert {v[0] for k, v in tasks.items() if k[0] == task and k[2:4] == (
+            "oracle_weights", "mosaic_no_highlights")} <= {"equivalent", "negligible"}
+    teachers = verdicts("mosaic_rewards_teachers")
+    against = {v[0] for k, v in teachers.items() if k[2] in ("mosaic", "mosaic_no_highlights")
+               and k[3] == "preference"}
+    assert "better" not in against  # no MOSAIC condition shown better than Preference
+    for task in ("SocialNav-v0", bp):
+        assert teachers[(task, "noisy", "mosaic_no_highlights", "preference",
+                         "100 answers")] == ("equivalent", "held")
+    page = " ".join((ROOT / "docs" / "mosaic.md").read_text().split())
+    for text in ("MO-ButtonPress: MOSAIC w/o highlights ties Preference per answer and loses "
+                 "per person-minute.",
+                 "The highlight term adds nothing on either task.",
+                 "No MOSAIC condition is shown better than Preference under either teacher."):
+        assert text in page
