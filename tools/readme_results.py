@@ -381,7 +381,32 @@ def mosaic_policies() -> str:
             f"{tests[0]['n']}; the pilot's power analysis asked for at most "
             f"{max(power, default=0)}): {parts}. Of the {len(claims)} claims, {held} held on "
             f"the {len(config['replication']['seeds'])} held-out seeds declared with the run."
-            f"{inheritance} Only the corridor ran at tier 2.")
+            f"{inheritance}{policy_weights()} Only the corridor ran at tier 2.")
+
+
+def policy_weights() -> str:
+    """Tier 2's weight question: MOSAIC w/o highlights with the true weights, or ""."""
+    folder = RESULTS / "mosaic_policies_weights"
+    if not (folder / "tests.csv").is_file():
+        return ""
+    tests = {(t["condition"], t["baseline"]): t for t in read_csv(folder / "tests.csv")
+             if t["family"] == "primary"}
+    claims = {(c["condition"], c["baseline"]): c["status"]
+              for c in read_csv(folder / "replication_claims.csv")
+              if c["metric"] == "normalized_return"}
+    held_n = len(yaml.safe_load((folder / "config.yaml").read_text())["replication"]["seeds"])
+
+    def say(cond: str, base: str) -> str:
+        t = tests[(cond, base)]
+        return (f"`{t['verdict']}` {_diff(t)} ("
+                + (f"{claims[(cond, base)]} on the {held_n} held-out seeds"
+                   if (cond, base) in claims else "no claim to check") + ")")
+
+    oracle = tests[("mosaic_oracle_weights", "mosaic_no_highlights")]
+    return (f" With the true weights in place of the text's Ω_w (a separate run, n = "
+            f"{oracle['n']}): MOSAIC w/o highlights with them minus with the text's "
+            f"{say('mosaic_oracle_weights', 'mosaic_no_highlights')}; with them minus "
+            f"Preference {say('mosaic_oracle_weights', 'preference')}.")
 
 
 def crowd() -> str:
