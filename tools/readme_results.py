@@ -326,6 +326,22 @@ def mosaic_elsewhere() -> str:
             f"cell; the held-out status in parentheses), at 100 answers: MOSAIC w/o highlights "
             f"minus Preference {say('mosaic_no_highlights', 'preference')}; the highlight term "
             f"minus none {say('mosaic', 'mosaic_no_highlights')}.")
+    lead = RESULTS / "mosaic_rewards_mistake_buttonpress" / "verdicts.csv"
+    if lead.is_file():
+        rows = {(r["condition"], r["baseline"]): r for r in read_csv(lead)}
+
+        def one(cond: str) -> str:
+            r = rows[(cond, "preference")]
+            return (f"`{r['primary'].split(' (n')[0]}` ({r['held_out'].split(' (n')[0]} on "
+                    f"held-out seeds and pools)")
+
+        n = re.search(r"n = (\d+)", rows[("mosaic", "preference")]["primary"]).group(1)
+        parts.append(
+            f" The mistake teacher's lead on MO-ButtonPress, tested on new seeds and pools "
+            f"(n = {n}, 100 answers): MOSAIC minus Preference {one('mosaic')}; MOSAIC w/o "
+            f"highlights minus Preference {one('mosaic_no_highlights')}. That teacher errs "
+            f"in each label independently and its highlights never err, which this lead "
+            f"may rest on.")
     if not parts:
         return (" Only the corridor and the oracle teacher were run, so nothing is claimed "
                 "for other tasks or teachers.")

@@ -25,9 +25,10 @@ ROOT = Path(__file__).resolve().parents[3]
 RESULTS = [(ROOT / "docs" / "results" / name, ROOT / "configs" / f"{name}.yaml")
            for name in ("mosaic_rewards", "mosaic_rewards_reasons", "mosaic_rewards_noisy",
                         "mosaic_rewards_converged", "mosaic_rewards_tasks",
-                        "mosaic_rewards_teachers")]
+                        "mosaic_rewards_teachers", "mosaic_rewards_mistake_buttonpress")]
 CONVERGED = [ROOT / "docs" / "results" / name for name in (
-    "mosaic_rewards_converged", "mosaic_rewards_tasks", "mosaic_rewards_teachers")]
+    "mosaic_rewards_converged", "mosaic_rewards_tasks", "mosaic_rewards_teachers",
+    "mosaic_rewards_mistake_buttonpress")]
 
 
 @pytest.mark.parametrize(("folder", "config_path"), RESULTS, ids=lambda p: Path(p).name)
@@ -49,7 +50,8 @@ def test_tables_are_generated_from_the_csvs(folder, config_path, assert_same_tes
     ("mosaic_rewards", "mosaic_rewards"), ("mosaic_rewards_rep20", "mosaic_rewards"),
     ("mosaic_rewards_converged", "mosaic_rewards_converged"),
     ("mosaic_rewards_tasks", "mosaic_rewards_tasks"),
-    ("mosaic_rewards_teachers", "mosaic_rewards_teachers")])
+    ("mosaic_rewards_teachers", "mosaic_rewards_teachers"),
+    ("mosaic_rewards_mistake_buttonpress", "mosaic_rewards_mistake_buttonpress")])
 def test_replication_claims_are_the_held_out_runs(name, primary):
     """Each replication checks its primary (both capped ones ``mosaic_rewards``'s tests)."""
     from prefenvs.experiments.claims import check_claims
@@ -158,8 +160,14 @@ def test_the_docs_read_of_the_other_tasks_and_teachers_is_their_verdicts():
     for task in ("SocialNav-v0", bp):
         assert teachers[(task, "noisy", "mosaic_no_highlights", "preference",
                          "100 answers")] == ("equivalent", "held")
+    lead = verdicts("mosaic_rewards_mistake_buttonpress")
+    assert lead[(bp, "mistake", "mosaic", "preference", "100 answers")] == ("better", "held")
+    assert lead[(bp, "mistake", "mosaic_no_highlights", "preference", "100 answers")] == (
+        "better", "not replicated")
     page = " ".join((ROOT / "docs" / "mosaic.md").read_text().split())
-    for text in ("MO-ButtonPress: MOSAIC w/o highlights ties Preference per answer and loses "
+    for text in ("Under this teacher, MOSAIC with highlights beats Preference on MO-ButtonPress.",
+                 "MOSAIC w/o highlights' lead did not replicate.",
+                 "MO-ButtonPress: MOSAIC w/o highlights ties Preference per answer and loses "
                  "per person-minute.",
                  "The highlight term adds nothing on either task.",
                  "No MOSAIC condition is shown better than Preference under either teacher."):
