@@ -23,7 +23,10 @@ RESULTS = Path(__file__).parents[3] / "docs" / "results"
 FOLDERS = [p for p in (RESULTS / "mosaic_policies_pilot", RESULTS / "mosaic_policies",
                        RESULTS / "mosaic_policies" / "replication",
                        RESULTS / "mosaic_policies_inheritance",
-                       RESULTS / "mosaic_policies_inheritance" / "replication")
+                       RESULTS / "mosaic_policies_inheritance" / "replication",
+                       RESULTS / "mosaic_policies_weights",
+                       RESULTS / "mosaic_policies_weights" / "replication",
+                       RESULTS / "mosaic_policies_fit_audit")
            if (p / "metrics.csv").is_file()]
 
 
@@ -129,3 +132,42 @@ def test_the_docs_read_of_inheritance_is_its_csvs():
     page = " ".join((RESULTS.parent / "mosaic.md").read_text().split())
     assert (f"their power at the bound was {float(power['replication_power']):.2f}, and the "
             f"run's own spread asks {power['paired_seeds']} paired seeds") in page
+
+
+@pytest.mark.parametrize("folder", [f for f in FOLDERS if (f / "reward_fits.csv").is_file()],
+                         ids=lambda p: str(p.relative_to(RESULTS)))
+def test_reward_fit_stops_recount_from_every_fit(folder):
+    from prefenvs.experiments.mosaic.policies.fits import STOP_FIELDS, stop_summary
+
+    fits = read_csv_typed(folder / "reward_fits.csv",
+                          ints={"seed", "round", "timestep", "answers", "epochs", "minibatches"},
+                          text={"task", "condition", "objective", "stopped"})
+    _assert_rows(stop_summary(fits), folder / "reward_fit_stops.csv")
+    config = MosaicPoliciesConfig.model_validate(read_yaml(folder / "config.yaml"))
+    rounds = config.pebble.max_feedback // config.pebble.reward_batch
+    for row in _rows(folder / "reward_fit_stops.csv"):  # every run kept every round's fits
+        assert int(row["runs"]) == int(row["complete_runs"]) == len(config.seeds)
+        per_round = 1 if row["condition"] == "preference" else len(config.tasks[0].weights)
+        assert int(row["fits"]) == len(config.seeds) * rounds * per_round
+    assert list(STOP_FIELDS) == list(_rows(folder / "reward_fit_stops.csv")[0])
+
+
+def test_the_fit_audit_reproduces_table_one_and_the_docs_say_what_it_found():
+    """The audit re-ran Table I's first seeds: every evaluation is the committed one, so its
+    fit records are those runs' own; docs/mosaic.md states its counts."""
+    audit = _rows(RESULTS / "mosaic_policies_fit_audit" / "curves.csv")
+    seeds = {r["seed"] for r in audit}
+    table_one = {(r["condition"], r["seed"], r["timestep"], r["objective"]): r["value"]
+                 for r in _rows(RESULTS / "mosaic_policies" / "curves.csv") if r["seed"] in seeds}
+    assert len(audit) == len(table_one)
+    for r in audit:
+        assert r["value"] == table_one[(r["condition"], r["seed"], r["timestep"],
+                                        r["objective"])], r
+    stops = {r["condition"]: r for r in _rows(RESULTS / "mosaic_policies_fit_audit"
+                                               / "reward_fit_stops.csv")}
+    assert float(stops["preference"]["converged_share"]) == 1.0
+    for cond in ("mosaic", "weighted_mosaic"):
+        assert float(stops[cond]["converged_share"]) < 0.1
+        assert float(stops[cond]["last_round_converged_share"]) == 0.0
+    page = " ".join((RESULTS.parent / "mosaic.md").read_text().split())
+    assert "208 of 208 w·R evaluations identical" in page and len(audit) == 208 * 7
