@@ -31,6 +31,12 @@ CONVERGED = [ROOT / "docs" / "results" / name for name in (
     "mosaic_rewards_mistake_buttonpress")]
 
 
+def read_csv(path: Path) -> list[dict[str, str]]:
+    """A committed CSV's rows as strings."""
+    with path.open(newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
 @pytest.mark.parametrize(("folder", "config_path"), RESULTS, ids=lambda p: Path(p).name)
 def test_tables_are_generated_from_the_csvs(folder, config_path, assert_same_tests):
     config = load_config(config_path, MosaicRewardsConfig)
@@ -74,9 +80,6 @@ def test_converged_comparison_and_stop_reasons_are_generated():
         stop_reasons,
         verdict_comparison,
     )
-    def read_csv(path: Path) -> list[dict[str, str]]:
-        with path.open(newline="") as fh:
-            return list(csv.DictReader(fh))
 
     results = ROOT / "docs" / "results"
     folder = results / "mosaic_rewards_converged"
@@ -103,10 +106,6 @@ def test_stop_reasons_and_verdicts_are_generated(folder):
         stop_reasons,
         verdict_summary,
     )
-
-    def read_csv(path: Path) -> list[dict[str, str]]:
-        with path.open(newline="") as fh:
-            return list(csv.DictReader(fh))
 
     rows = read_metrics(folder / "metrics.csv")
     assert read_csv(folder / "stop_reasons.csv") == [
