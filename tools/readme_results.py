@@ -390,6 +390,14 @@ def mosaic_policies() -> str:
         inheritance = (f" Without μ inheritance, under a teacher who labels only the "
                        f"objectives it names (n = {inh['n']}): `{inh['verdict']}` "
                        f"{_diff(inh)}; {inh_held}.")
+        powered = RESULTS / "mosaic_policies_inheritance_powered" / "tests.csv"
+        if powered.is_file():
+            (big,) = [t for t in read_csv(powered) if t["family"] == "primary"]
+            checked = (RESULTS / "mosaic_policies_inheritance_powered"
+                       / "replication_claims.csv").is_file()
+            inheritance += (f" On {big['n']} new seeds, the size its spread asked: "
+                            f"`{big['verdict']}` {_diff(big)}"
+                            + ("." if checked else " (its own held-out seeds not yet run)."))
     return (f"- **MOSAIC's policies** ([MOSAIC](docs/mosaic.md#mosaics-policies-tier-2)): "
             f"the paper's Table I conditions trained on the corridor for "
             f"{config['total_timesteps']:,} steps with {config['pebble']['max_feedback']} "

@@ -26,7 +26,8 @@ FOLDERS = [p for p in (RESULTS / "mosaic_policies_pilot", RESULTS / "mosaic_poli
                        RESULTS / "mosaic_policies_inheritance" / "replication",
                        RESULTS / "mosaic_policies_weights",
                        RESULTS / "mosaic_policies_weights" / "replication",
-                       RESULTS / "mosaic_policies_fit_audit")
+                       RESULTS / "mosaic_policies_fit_audit",
+                       RESULTS / "mosaic_policies_inheritance_powered")
            if (p / "metrics.csv").is_file()]
 
 
@@ -148,7 +149,11 @@ def test_reward_fit_stops_recount_from_every_fit(folder):
     for row in _rows(folder / "reward_fit_stops.csv"):  # every run kept every round's fits
         assert int(row["runs"]) == int(row["complete_runs"]) == len(config.seeds)
         per_round = 1 if row["condition"] == "preference" else len(config.tasks[0].weights)
-        assert int(row["fits"]) == len(config.seeds) * rounds * per_round
+        most = len(config.seeds) * rounds * per_round
+        if row["condition"].endswith("no_inheritance"):  # an objective no answer labelled
+            assert int(row["fits"]) <= most               # is not fitted that round
+        else:
+            assert int(row["fits"]) == most
     assert list(STOP_FIELDS) == list(_rows(folder / "reward_fit_stops.csv")[0])
 
 
@@ -171,3 +176,15 @@ def test_the_fit_audit_reproduces_table_one_and_the_docs_say_what_it_found():
         assert float(stops[cond]["last_round_converged_share"]) == 0.0
     page = " ".join((RESULTS.parent / "mosaic.md").read_text().split())
     assert "208 of 208 w·R evaluations identical" in page and len(audit) == 208 * 7
+
+
+def test_the_docs_read_of_inheritance_at_eighty_seeds_is_its_tests():
+    folder = RESULTS / "mosaic_policies_inheritance_powered"
+    (test,) = [t for t in _rows(folder / "tests.csv") if t["family"] == "primary"]
+    assert (test["verdict"], test["n"]) == ("worse", "80")
+    assert not (folder / "replication_claims.csv").exists()  # the held-out seeds did not run
+    page = " ".join((RESULTS.parent / "mosaic.md").read_text().split())
+    diff = (f"{float(test['mean_diff']):+.2f} [{float(test['ci_low']):+.2f}, "
+            f"{float(test['ci_high']):+.2f}]")
+    assert f"Read (n = 80): without inheritance is `worse` than with it, {diff}" in page
+    assert "did not run in this session" in page
