@@ -254,11 +254,23 @@ def verdict_comparison(capped: Sequence[Mapping[str, Any]],
     keys = sorted(set(old) & set(new), key=lambda k: (k[0], k[1], order[(k[2], k[3])], k[4]))
     return [{"condition": k[2], "baseline": k[3], "answers": f"{k[4]:g}",
              "capped": _verdict(old[k]), "converged": _verdict(new[k]),
-             "converged_held_out": (f"{held[k]['status']}: {held[k]['other_verdict']} "
-                                    f"{float(held[k]['other_mean_diff']):+.2f} "
-                                    f"(n = {int(held[k]['other_n'])})") if k in held
+             "converged_held_out": _held_status(held[k]) if k in held
                                    else "no claim to check"}
             for k in keys]
+
+
+def _held_status(claim: Mapping[str, Any]) -> str:
+    """A claim's held-out status as the tables write it: "held: equivalent -0.00 (n = 6)"."""
+    return (f"{claim['status']}: {claim['other_verdict']} "
+            f"{float(claim['other_mean_diff']):+.2f} (n = {int(claim['other_n'])})")
+
+
+def _read_claims(folder: Path) -> list[dict[str, Any]] | None:
+    """A run folder's ``replication_claims.csv`` rows, or None where no replication ran."""
+    path = folder / "replication_claims.csv"
+    return read_csv_typed(path, ints={"n", "other_n"}, text={
+        "task", "teacher", "ladder", "metric", "condition", "baseline", "claim",
+        "other_verdict", "status"}) if path.is_file() else None
 
 
 SUMMARY_FIELDS = ["task", "teacher", "condition", "baseline", "rung", "primary", "held_out"]
@@ -301,9 +313,8 @@ def verdict_summary(tests: Sequence[Mapping[str, Any]],
     out = []
     for t in picked:
         c = held.get(key(t))
-        status = ("no replication" if claims is None else "no claim to check" if c is None else
-                  f"{c['status']}: {c['other_verdict']} {float(c['other_mean_diff']):+.2f} "
-                  f"(n = {int(c['other_n'])})")
+        status = ("no replication" if claims is None else "no claim to check" if c is None
+                  else _held_status(c))
         out.append({"task": t["task"], "teacher": t["teacher"], "condition": t["condition"],
                     "baseline": t["baseline"], "rung": _rung(t), "primary": _verdict(t),
                     "held_out": status})
@@ -315,12 +326,9 @@ def write_verdict_summary(folder: str | Path, metric: str = "spearman") -> None:
     from prefenvs.experiments.runs import write_csv
 
     folder = Path(folder)
-    claims_path = folder / "replication_claims.csv"
-    claims = read_csv_typed(claims_path, ints={"n", "other_n"}, text={
-        "task", "teacher", "ladder", "metric", "condition", "baseline", "claim",
-        "other_verdict", "status"}) if claims_path.is_file() else None
     write_csv(folder / "verdicts.csv", verdict_summary(read_tests(folder / "tests.csv"),
-                                                       claims, metric), SUMMARY_FIELDS)
+                                                       _read_claims(folder), metric),
+              SUMMARY_FIELDS)
 
 
 def stop_reasons(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
@@ -367,13 +375,9 @@ def write_comparison(folder: str | Path, capped: str | Path, metric: str = "spea
     from prefenvs.experiments.runs import write_csv
 
     folder, capped = Path(folder), Path(capped)
-    claims_path = folder / "replication_claims.csv"
-    claims = read_csv_typed(claims_path, ints={"n", "other_n"}, text={
-        "task", "teacher", "ladder", "metric", "condition", "baseline", "claim",
-        "other_verdict", "status"}) if claims_path.is_file() else []
     write_csv(folder / "capped_vs_converged.csv", verdict_comparison(
-        read_tests(capped / "tests.csv"), read_tests(folder / "tests.csv"), claims, metric),
-        COMPARISON_FIELDS)
+        read_tests(capped / "tests.csv"), read_tests(folder / "tests.csv"),
+        _read_claims(folder) or [], metric), COMPARISON_FIELDS)
     write_stop_reasons(folder)
 
 
