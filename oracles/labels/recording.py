@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 import warnings
-from typing import Any
+from typing import Any, Literal
 
 from oracles.context import uses_true_reward
 from oracles.labels.store import LabelStore, UsesLabelStore
@@ -16,6 +16,9 @@ from oracles.queries import (
 )
 
 __all__ = ["RecordingTeacher"]
+
+ReuseScope = Literal["session", "store"]
+_REUSE_SCOPES = ("session", "store")
 
 
 class RecordingTeacher(AnswersEveryKind, UsesLabelStore):
@@ -35,13 +38,26 @@ class RecordingTeacher(AnswersEveryKind, UsesLabelStore):
         teacher_id: id recorded with each answer; None uses the inner teacher's own
             ``teacher_id`` (a person's ``human:<id>``; a replay's original teacher), read
             after each answer so it may change per answer, or else ``type(inner).__name__``.
-        session: session recorded with each new query (e.g. the run id); None for none.
+        session: session recorded with each answer and new query (e.g. the run id); None
+            for none.
         reuse_answers: if True, a query whose answer the store already holds (the same content
             id: a resumed run asking again what it asked before a crash) gets that answer back
             and nothing new is recorded. A person is not asked again; a simulated teacher
             (:func:`oracles.context.uses_true_reward`) is run on it unrecorded, so that its
             random stream advances as it did the first time (a differing answer warns, and the
             stored one is kept: the store is the record).
+        reuse_scope: which stored answers ``reuse_answers`` returns. ``"session"`` (default):
+            only answers given in this teacher's ``session`` (with ``session=None``, only those
+            given without one), so that two runs sharing a store, e.g. two conditions of one
+            seed in a run folder, each get their own teacher's answers and stay independent.
+            ``"store"``: any answer in the store, whichever session gave it (so a person who
+            answered a query in one run is not asked it again in another; the runs are then
+            coupled through the shared answers). Before schema version 3 the store had no
+            answer sessions and reuse was always ``"store"``: runs of one folder whose
+            queries coincided shared the first run's answers.
+
+    Raises:
+        ValueError: for an empty ``teacher_id`` or an unknown ``reuse_scope``.
     """
 
     def __init__(
@@ -52,7 +68,10 @@ class RecordingTeacher(AnswersEveryKind, UsesLabelStore):
         *,
         session: str | None = None,
         reuse_answers: bool = False,
+        reuse_scope: ReuseScope = "session",
     ):
+        if reuse_scope not in _REUSE_SCOPES:
+            raise ValueError(f"reuse_scope must be one of {_REUSE_SCOPES}, got {reuse_scope!r}")
         if teacher_id is not None and (not isinstance(teacher_id, str) or not teacher_id):
             raise ValueError(f"teacher_id must be a non-empty str or None, got {teacher_id!r}")
         self.inner = inner
@@ -64,6 +83,8 @@ class RecordingTeacher(AnswersEveryKind, UsesLabelStore):
         """Session recorded with each new query."""
         self.reuse_answers = bool(reuse_answers)
         """Whether an answer already stored for a query is returned instead of asking."""
+        self.reuse_scope: ReuseScope = reuse_scope
+        """Which stored answers are reused: this session's or the whole store's."""
 
     @property
     def teacher_id(self) -> str:
@@ -91,7 +112,7 @@ class RecordingTeacher(AnswersEveryKind, UsesLabelStore):
             )
         method = teacher_method(self.inner, query)
         query_id = self.store.add_query(query, session=self.session)
-        stored = self.store.latest_answer(query_id) if self.reuse_answers else None
+        stored = self._stored_answer(query_id) if self.reuse_answers else None
         if stored is not None:
             if (uses_true_reward(self.inner)
                     and method(query).to_payload() != stored.answer.to_payload()):
@@ -110,6 +131,11 @@ class RecordingTeacher(AnswersEveryKind, UsesLabelStore):
             ) from exc
         self.store.record_answer(query, answer, self.teacher_id, session=self.session)
         return answer
+
+    def _stored_answer(self, query_id: str) -> Any:
+        if self.reuse_scope == "store":
+            return self.store.latest_answer(query_id)
+        return self.store.latest_answer(query_id, session=self.session)
 
     def __repr__(self) -> str:
         return (

@@ -95,11 +95,11 @@ def test_pragmas_and_tables(store):
         tables = {r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type='table'")}
         assert {"meta", "queries", "answers"} <= tables
         cols = [r[1] for r in conn.execute("PRAGMA table_info(answers)")]
-        assert cols == ["seq", "query_id", "teacher", "created", "payload"]
+        assert cols == ["seq", "query_id", "teacher", "created", "payload", "session"]
         cols = [r[1] for r in conn.execute("PRAGMA table_info(queries)")]
         assert cols == ["id", "kind", "created", "session", "payload"]
         version = conn.execute("SELECT value FROM meta WHERE key='schema_version'").fetchone()
-        assert int(version[0]) == SCHEMA_VERSION == 2
+        assert int(version[0]) == SCHEMA_VERSION == 3
     finally:
         conn.close()
     assert store._conn.execute("PRAGMA synchronous").fetchone()[0] == 2  # FULL
@@ -160,7 +160,7 @@ def test_schema_version_mismatch(tmp_path):
     conn.execute("UPDATE meta SET value = '7' WHERE key = 'schema_version'")
     conn.commit()
     conn.close()
-    msg = f"label store {path} has schema version 7, newer than this code's schema version 2"
+    msg = f"label store {path} has schema version 7, newer than this code's schema version 3"
     with pytest.raises(LabelStoreError, match=re.escape(msg)):
         LabelStore(path)
     conn = sqlite3.connect(path)

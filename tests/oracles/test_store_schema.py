@@ -1,4 +1,4 @@
-"""Damaged stores, the schema 1 -> 2 migration, the UNIQUE index behind idempotent imports."""
+"""Damaged stores, migrations from schemas 1 and 2, the UNIQUE index behind idempotent imports."""
 
 import sqlite3
 
@@ -8,6 +8,7 @@ import pytest
 from oracles import SCHEMA_VERSION, LabelStore, Rating, RatingAnswer
 from oracles.errors import LabelStoreError
 from oracles.labels.store import AnswerRow, DuplicateAnswerError
+from oracles.serialization import canonical_json
 
 
 def _rating(i: int) -> Rating:
@@ -36,38 +37,106 @@ def test_a_parent_that_is_a_file_is_a_clear_error(tmp_path):
         LabelStore(tmp_path)
 
 
-def _as_version_1(path, duplicates: int) -> list[tuple]:
-    """Turn a fresh store into a schema-1 store holding ``duplicates`` repeated rows."""
-    with LabelStore(path) as store:
-        for i in range(3):
-            store.record_answer(_rating(i), RatingAnswer(1 + i), "t", created=100.0 + i)
-        rows = store._conn.execute("SELECT query_id, teacher, created, payload FROM answers")
-        rows = rows.fetchall()
+_OLD_TABLES = (  # the layout of schema versions 1 and 2, as those versions created it
+    "CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)",
+    "CREATE TABLE queries (id TEXT PRIMARY KEY, kind TEXT NOT NULL, created REAL NOT NULL, "
+    "session TEXT, payload TEXT NOT NULL)",
+    "CREATE TABLE answers (seq INTEGER PRIMARY KEY AUTOINCREMENT, query_id TEXT NOT NULL "
+    "REFERENCES queries(id), teacher TEXT NOT NULL, created REAL NOT NULL, payload TEXT NOT NULL)",
+)
+
+
+def _old_store(path, version: int, sessions: list, duplicates: int = 0) -> list[tuple]:
+    """Write a schema-``version`` store (1 or 2) by hand: one query per session, answered once.
+
+    ``duplicates`` rows repeat earlier ones exactly (what two concurrent schema-1 imports left
+    behind; schema 2's UNIQUE index refuses them). Returns the answers' rows.
+    """
+    with LabelStore(tmp := path.with_suffix(".payloads")) as fresh:  # payloads as the code writes
+        for i in range(len(sessions)):
+            fresh.add_query(_rating(i))
+        queries = fresh._conn.execute("SELECT id, kind, payload FROM queries").fetchall()
+    tmp.unlink()
     conn = sqlite3.connect(path)
-    conn.execute("DROP INDEX answers_unique")
-    conn.execute("UPDATE meta SET value = '1' WHERE key = 'schema_version'")
-    for r in rows[:duplicates]:  # what two concurrent schema-1 imports left behind
+    for statement in _OLD_TABLES:
+        conn.execute(statement)
+    if version == 2:
+        conn.execute("CREATE UNIQUE INDEX answers_unique "
+                     "ON answers(query_id, teacher, created, payload)")
+    conn.execute("INSERT INTO meta VALUES ('schema_version', ?)", (str(version),))
+    rows = []
+    for i, ((qid, kind, payload), session) in enumerate(zip(queries, sessions, strict=True)):
+        conn.execute("INSERT INTO queries VALUES (?, ?, ?, ?, ?)", (qid, kind, 50.0, session,
+                                                                     payload))
+        rows.append((qid, "t", 100.0 + i, canonical_json(RatingAnswer(1 + i).to_payload())))
+    for r in rows + rows[:duplicates]:
         conn.execute("INSERT INTO answers(query_id, teacher, created, payload) VALUES (?,?,?,?)", r)
     conn.commit()
     conn.close()
     return rows
 
 
+def _version(store: LabelStore) -> int:
+    return int(store._conn.execute("SELECT value FROM meta WHERE key='schema_version'")
+               .fetchone()[0])
+
+
 def test_a_version_1_store_is_migrated_and_its_exact_duplicates_dropped(tmp_path):
     path = tmp_path / "labels.sqlite"
-    rows = _as_version_1(path, duplicates=2)
+    rows = _old_store(path, 1, [None, None, None], duplicates=2)
     with pytest.warns(UserWarning, match="dropping 2 answers that exactly repeated"):
         store = LabelStore(path, create=False)
     with store:
         assert [(a.seq, a.created) for a in store.answers()] == [(1, 100.0), (2, 101.0), (3, 102.0)]
-        version = store._conn.execute("SELECT value FROM meta WHERE key='schema_version'")
-        assert int(version.fetchone()[0]) == SCHEMA_VERSION == 2
+        assert [a.answer.stars for a in store.answers()] == [1, 2, 3]
+        assert _version(store) == SCHEMA_VERSION == 3
         with pytest.raises(sqlite3.IntegrityError):  # now a database constraint
             store._conn.execute(
                 "INSERT INTO answers(query_id, teacher, created, payload) VALUES (?,?,?,?)",
                 rows[0],
             )
     LabelStore(path).close()  # opening again: nothing left to migrate, no warning
+
+
+def test_a_version_2_store_gets_answer_sessions_from_its_queries(tmp_path):
+    path = tmp_path / "labels.sqlite"
+    rows = _old_store(path, 2, ["run-a", None, "run-b"])
+    with LabelStore(path, create=False) as store:
+        assert _version(store) == 3
+        assert [(a.query_id, a.session) for a in store.answers()] == [
+            (rows[0][0], "run-a"), (rows[1][0], None), (rows[2][0], "run-b")]
+        assert [a.seq for a in store.answers(session="run-b")] == [3]
+        assert [a.seq for a in store.answers(session=None)] == [2]
+        store.record_answer(rows[0][0], RatingAnswer(5), "t", session="run-b")
+        assert [a.answer.stars for a in store.answers(session="run-b")] == [3, 5]
+    with LabelStore(path) as again:  # migrated once: the new answer keeps its own session
+        assert [a.session for a in again.answers()] == ["run-a", None, "run-b", "run-b"]
+
+
+def test_a_migration_that_fails_leaves_the_version_2_store_as_it_was(tmp_path):
+    import oracles.labels.store.tables as tables
+
+    path = tmp_path / "labels.sqlite"
+    _old_store(path, 2, ["run-a"])
+    real_execute = sqlite3.Connection.execute
+
+    class Boom(sqlite3.Connection):
+        def execute(self, sql, *args):
+            if sql.startswith("UPDATE meta"):
+                raise sqlite3.OperationalError("disk I/O error (simulated)")
+            return real_execute(self, sql, *args)
+
+    conn = sqlite3.connect(path, factory=Boom, isolation_level=None)
+    with pytest.raises(sqlite3.OperationalError, match="simulated"):
+        tables._migrate(conn, path)
+    conn.close()
+    conn = sqlite3.connect(path)
+    assert [r[1] for r in conn.execute("PRAGMA table_info(answers)")] == [
+        "seq", "query_id", "teacher", "created", "payload"]  # the ALTER was rolled back
+    assert conn.execute("SELECT value FROM meta").fetchone()[0] == "2"
+    conn.close()
+    with LabelStore(path) as store:  # the next open migrates it
+        assert [a.session for a in store.answers()] == ["run-a"]
 
 
 def test_record_answers_is_one_transaction_and_skips_or_refuses_duplicates(tmp_path):

@@ -21,7 +21,9 @@ from oracles.errors import LabelStoreError
 from oracles.queries import QUERY_TYPES, Answer, Query, answer_from_payload, query_from_payload
 from oracles.serialization import replace_lone_surrogates
 
-__all__ = ["StoredAnswer", "StoreReads"]
+__all__ = ["ANY_SESSION", "StoredAnswer", "StoreReads"]
+
+_ANSWER_COLUMNS = "SELECT seq, query_id, teacher, created, payload, session FROM answers"
 
 
 @dataclass(frozen=True)
@@ -38,6 +40,20 @@ class StoredAnswer:
     """When the answer was recorded, Unix time [s]."""
     answer: Answer
     """The answer itself."""
+    session: str | None = None
+    """Session the answer was given in (e.g. the run id); None if it was given without one or
+    imported from a labels file (which carries none)."""
+
+
+class _AnySession:
+    """The default of a ``session`` filter: answers of every session, recorded with one or not."""
+
+    def __repr__(self) -> str:
+        return "ANY_SESSION"
+
+
+ANY_SESSION: Any = _AnySession()
+"""``session=`` value (the default) that matches answers of every session."""
 
 
 class StoreReads:
@@ -70,7 +86,7 @@ class StoreReads:
             ) from exc
 
     def _decode_answer(self, row: tuple[Any, ...]) -> StoredAnswer:
-        seq, qid, teacher, created, payload = row
+        seq, qid, teacher, created, payload, session = row
         try:
             # a reason typed before lone surrogates were refused reads with U+FFFD in their place
             answer = answer_from_payload(replace_lone_surrogates(json.loads(payload)))
@@ -78,7 +94,8 @@ class StoreReads:
             raise LabelStoreError(
                 f"label store {self.path}: answer seq {seq} has a malformed payload: {exc}"
             ) from exc
-        return StoredAnswer(seq=seq, query_id=qid, teacher=teacher, created=created, answer=answer)
+        return StoredAnswer(seq=seq, query_id=qid, teacher=teacher, created=created, answer=answer,
+                            session=session)
 
     # ----------------------------------------------------------------------------- reading
     def has_query(self, query_id: str) -> bool:
@@ -106,13 +123,16 @@ class StoreReads:
 
         Args:
             kind: only queries of this kind ("choice", "rating", "comparison"); None for all.
-            session: only queries stored with this session; None for all.
+            session: only queries of this session: stored with it, or answered in it (a query
+                stored first by another session keeps that one); None for all.
         """
         sql, params = "SELECT id, payload FROM queries WHERE 1", []
         if kind is not None:
             sql, params = sql + " AND kind = ?", [*params, self._kind(kind)]
         if session is not None:
-            sql, params = sql + " AND session = ?", [*params, session]
+            sql += (" AND (session = ? OR id IN "
+                    "(SELECT query_id FROM answers WHERE session = ?))")
+            params = [*params, session, session]
         with self._read() as conn:
             rows = conn.execute(sql + " ORDER BY rowid", params).fetchall()
         return [self._decode_query(qid, payload) for qid, payload in rows]
@@ -141,6 +161,7 @@ class StoreReads:
         *,
         after: int | None = None,
         limit: int | None = None,
+        session: str | None = ANY_SESSION,
     ) -> list[StoredAnswer]:
         """Stored answers in commit order (ascending ``seq``), optionally filtered.
 
@@ -149,8 +170,10 @@ class StoreReads:
             teacher: only answers from this teacher id; None for all.
             after: only answers with ``seq > after``; None for all.
             limit: at most this many answers (the first ones); None for no limit.
+            session: only answers given in this session; None for those given without one;
+                :data:`ANY_SESSION` (the default) for all.
         """
-        sql, params = self._where(query_id, teacher)
+        sql, params = self._where(query_id, teacher, session)
         if after is not None:
             sql, params = sql + " AND seq > ?", [*params, int(after)]
         sql += " ORDER BY seq"
@@ -159,21 +182,23 @@ class StoreReads:
                 raise ValueError(f"limit must be >= 0 or None, got {limit}")
             sql, params = sql + " LIMIT ?", [*params, int(limit)]
         with self._read() as conn:
-            rows = conn.execute(
-                "SELECT seq, query_id, teacher, created, payload FROM answers" + sql, params
-            ).fetchall()
+            rows = conn.execute(_ANSWER_COLUMNS + sql, params).fetchall()
         return [self._decode_answer(row) for row in rows]
 
-    def latest_answer(self, query_id: str, teacher: str | None = None) -> StoredAnswer | None:
-        """The last answer recorded for ``query_id`` (optionally from ``teacher``), or None."""
-        sql, params = self._where(query_id, teacher)
+    def latest_answer(self, query_id: str, teacher: str | None = None, *,
+                      session: str | None = ANY_SESSION) -> StoredAnswer | None:
+        """The last answer recorded for ``query_id``, or None.
+
+        Args:
+            query_id: the query's content id.
+            teacher: only answers from this teacher id; None for all.
+            session: only answers given in this session; None for those given without one;
+                :data:`ANY_SESSION` (the default) for all.
+        """
+        sql, params = self._where(query_id, teacher, session)
         with self._read() as conn:
-            row = conn.execute(
-                "SELECT seq, query_id, teacher, created, payload FROM answers"
-                + sql
-                + " ORDER BY seq DESC LIMIT 1",
-                params,
-            ).fetchone()
+            row = conn.execute(_ANSWER_COLUMNS + sql + " ORDER BY seq DESC LIMIT 1",
+                               params).fetchone()
         return None if row is None else self._decode_answer(row)
 
     def count(self, query_id: str | None = None, teacher: str | None = None) -> int:
@@ -216,7 +241,8 @@ class StoreReads:
         return self.count()
 
     @staticmethod
-    def _where(query_id: str | None, teacher: str | None) -> tuple[str, list[Any]]:
+    def _where(query_id: str | None, teacher: str | None,
+               session: str | None = ANY_SESSION) -> tuple[str, list[Any]]:
         clauses, params = [], []
         if query_id is not None:
             clauses.append("query_id = ?")
@@ -226,6 +252,15 @@ class StoreReads:
             # answering everything) would scan every answer for each query
             clauses.append("teacher = ?" if query_id is None else "+teacher = ?")
             params.append(teacher)
+        if session is None:
+            clauses.append("session IS NULL")
+        elif session is not ANY_SESSION:
+            if not isinstance(session, str):
+                raise ValueError(
+                    f"session must be a str, None or ANY_SESSION, got {type(session).__name__}"
+                )
+            clauses.append("session = ?")
+            params.append(session)
         return " WHERE " + (" AND ".join(clauses) if clauses else "1"), params
 
     @staticmethod

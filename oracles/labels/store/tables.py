@@ -3,8 +3,8 @@
 The layout (schema version :data:`SCHEMA_VERSION`) is described in :mod:`oracles.labels.store`.
 :func:`prepare` is what :class:`~oracles.labels.store.LabelStore` runs on a fresh connection:
 the pragmas (WAL, ``synchronous=FULL``, foreign keys), the tables of a new file, the check of
-an existing file's tables and version, and the migration of a version-1 store. (The JSON
-Schema of a labels-file line is another thing: :mod:`oracles.labels.schema`.)
+an existing file's tables and version, and the migration of a version-1 or version-2 store.
+(The JSON Schema of a labels-file line is another thing: :mod:`oracles.labels.schema`.)
 """
 
 from __future__ import annotations
@@ -18,8 +18,8 @@ from oracles.errors import LabelStoreError
 
 __all__ = ["SCHEMA_VERSION", "prepare"]
 
-SCHEMA_VERSION = 2
-"""Version of the table layout this code writes and reads (version 1 stores are migrated)."""
+SCHEMA_VERSION = 3
+"""Version of the table layout this code writes and reads (versions 1 and 2 are migrated)."""
 
 _TABLES = ("meta", "queries", "answers")
 _UNIQUE_ANSWERS = (
@@ -32,7 +32,7 @@ _SCHEMA = (
     "created REAL NOT NULL, session TEXT, payload TEXT NOT NULL)",
     "CREATE TABLE IF NOT EXISTS answers (seq INTEGER PRIMARY KEY AUTOINCREMENT, "
     "query_id TEXT NOT NULL REFERENCES queries(id), teacher TEXT NOT NULL, "
-    "created REAL NOT NULL, payload TEXT NOT NULL)",
+    "created REAL NOT NULL, payload TEXT NOT NULL, session TEXT)",
     "CREATE INDEX IF NOT EXISTS answers_by_query ON answers(query_id)",
     "CREATE INDEX IF NOT EXISTS answers_by_teacher ON answers(teacher)",
     "CREATE INDEX IF NOT EXISTS queries_by_kind ON queries(kind)",
@@ -41,7 +41,7 @@ _SCHEMA = (
 
 
 def prepare(conn: sqlite3.Connection, path: Path, *, create: bool, timeout: float) -> None:
-    """Set the pragmas, create the tables of an empty database, check them, migrate version 1.
+    """Set the pragmas, create the tables of an empty database, check them, migrate old ones.
 
     Called by ``LabelStore.__init__`` only: the warnings' ``stacklevel`` points at its caller.
 
@@ -96,31 +96,48 @@ def prepare(conn: sqlite3.Connection, path: Path, *, create: bool, timeout: floa
 
 
 def _migrate(conn: sqlite3.Connection, path: Path) -> None:
-    """Bring a version-1 store to version 2 in one transaction (another process may race).
+    """Bring a version-1 or version-2 store to the current version in one transaction.
 
-    Version 2 adds the UNIQUE index over ``(query_id, teacher, created, payload)``. Rows
-    equal to an earlier row in all of those (only two imports at once made them) are
-    dropped first, keeping the earliest ``seq``; a warning says how many.
+    Another process may race: the version is read again inside the transaction.
+
+    - 1 -> 2 adds the UNIQUE index over ``(query_id, teacher, created, payload)``. Rows equal
+      to an earlier row in all of those (only two imports at once made them) are dropped
+      first, keeping the earliest ``seq``; a warning says how many.
+    - 2 -> 3 adds ``answers.session``, the session each answer was given in. Before it only
+      the query kept a session (the first one that stored it), so every migrated answer gets
+      its query's session: right for the session that first asked it, and the only record
+      there is. (A version-2 run that answered one query in two sessions recorded one answer:
+      the second session reused the first's; see
+      :class:`~oracles.labels.recording.RecordingTeacher`.)
     """
     conn.execute("BEGIN IMMEDIATE")
     try:
         row = conn.execute("SELECT value FROM meta WHERE key = 'schema_version'").fetchone()
-        if int(row[0]) == 1:  # not migrated meanwhile by another process
+        version = int(row[0])  # not migrated meanwhile by another process if still old
+        if version == 1:
             dropped = conn.execute(
                 "DELETE FROM answers WHERE seq NOT IN (SELECT MIN(seq) FROM answers "
                 "GROUP BY query_id, teacher, created, payload)"
             ).rowcount
             conn.execute(_UNIQUE_ANSWERS)
-            conn.execute(
-                "UPDATE meta SET value = ? WHERE key = 'schema_version'", (str(SCHEMA_VERSION),)
-            )
             if dropped:
                 warnings.warn(
-                    f"label store {path}: migrated to schema version {SCHEMA_VERSION}, "
+                    f"label store {path}: migrated from schema version 1, "
                     f"dropping {dropped} answers that exactly repeated an earlier one "
                     "(same query, teacher, time and answer: left by concurrent imports)",
                     stacklevel=4,
                 )
+        if version in (1, 2):
+            columns = {r[1] for r in conn.execute("PRAGMA table_info(answers)").fetchall()}
+            if "session" not in columns:
+                conn.execute("ALTER TABLE answers ADD COLUMN session TEXT")
+            conn.execute(
+                "UPDATE answers SET session = "
+                "(SELECT q.session FROM queries q WHERE q.id = answers.query_id)"
+            )
+            conn.execute(
+                "UPDATE meta SET value = ? WHERE key = 'schema_version'", (str(SCHEMA_VERSION),)
+            )
         conn.execute("COMMIT")
     except BaseException:
         if conn.in_transaction:
@@ -136,7 +153,7 @@ def _table_names(conn: sqlite3.Connection) -> set[str]:
 
 
 def _check_schema(conn: sqlite3.Connection, path: Path, tables: set[str]) -> int:
-    """Check the tables and version; return the version (1 still needs migrating)."""
+    """Check the tables and version; return the version (1 and 2 still need migrating)."""
     if "meta" not in tables:
         raise LabelStoreError(
             f"{path} is an SQLite database but not a label store: it lacks the table "
@@ -159,7 +176,7 @@ def _check_schema(conn: sqlite3.Connection, path: Path, tables: set[str]) -> int
             f"label store {path} has schema version {version}, newer than this code's "
             f"schema version {SCHEMA_VERSION}; upgrade prefenvs to read it"
         )
-    if version not in (1, SCHEMA_VERSION):
+    if version not in (1, 2, SCHEMA_VERSION):
         raise LabelStoreError(
             f"label store {path} has schema version {version}, which this code "
             f"(schema version {SCHEMA_VERSION}) cannot read"

@@ -186,7 +186,8 @@ class StoreWrites(StoreReads):
             answer: the answer; it is checked against the query (see
                 :func:`oracles.queries.check_answer`).
             teacher: non-empty id of the teacher that answered.
-            session: session recorded with the query if it is stored here for the first time.
+            session: session the answer is given in (e.g. the run id), recorded with it, and
+                with the query if the query is stored here for the first time.
             exclusive: if True, record only if the query has no answer yet; the check runs in
                 the same write transaction, so of several processes answering one query at
                 once exactly one succeeds (a labelling page with two labellers).
@@ -245,8 +246,9 @@ class StoreWrites(StoreReads):
                     key = (query.query_id, teacher, stamp, payload)
             try:
                 cur = conn.execute(
-                    "INSERT INTO answers(query_id, teacher, created, payload) VALUES (?, ?, ?, ?)",
-                    key,
+                    "INSERT INTO answers(query_id, teacher, created, payload, session) "
+                    "VALUES (?, ?, ?, ?, ?)",
+                    (*key, session),
                 )
             except sqlite3.IntegrityError as exc:
                 raise DuplicateAnswerError(

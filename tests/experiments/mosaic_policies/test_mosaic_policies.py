@@ -273,3 +273,25 @@ def test_a_run_whose_records_miss_its_first_rounds_is_not_counted_complete():
     assert (row["runs"], row["complete_runs"], row["fits"]) == (2, 1, 4)
     assert (row["target"], row["max_epochs"], row["converged_share"]) == (3, 1, 0.75)
     assert row["last_round_converged_share"] == 0.5  # seed 0's last round hit the cap
+
+
+def test_conditions_of_one_seed_sharing_a_run_folder_get_their_own_answers(tmp_path):
+    """Two MOSAIC conditions of one seed ask the same first queries (the same pre-training);
+    each run's own teacher answers every query it asks, recorded under its own session."""
+    from oracles import LabelStore
+
+    cfg = tmp_path / "two.yaml"
+    cfg.write_text(TINY.replace("conditions: [preference, mosaic_no_highlights]",
+                                "conditions: [mosaic_no_highlights, mosaic_oracle_weights]\n"
+                                "contrasts: [[mosaic_oracle_weights, mosaic_no_highlights]]"))
+    folder = run_experiment(cfg, tmp_path / "run", verbose=0)
+    with LabelStore(folder / "labels.sqlite", create=False) as store:
+        answers = store.answers()
+    by_session: dict[str, list[str]] = {}
+    for answer in answers:
+        by_session.setdefault(answer.session, []).append(answer.query_id)
+    assert len(by_session) == 2 * 3  # 2 conditions x 3 seeds (the held-out ones: replication/)
+    for session, queries in by_session.items():
+        assert len(queries) == 4 == len(set(queries)), session  # max_feedback, each once
+    shared = [set(q) for q in by_session.values()]
+    assert any(a & b for i, a in enumerate(shared) for b in shared[i + 1:])  # they coincide
