@@ -393,11 +393,17 @@ def mosaic_policies() -> str:
         powered = RESULTS / "mosaic_policies_inheritance_powered" / "tests.csv"
         if powered.is_file():
             (big,) = [t for t in read_csv(powered) if t["family"] == "primary"]
-            checked = (RESULTS / "mosaic_policies_inheritance_powered"
-                       / "replication_claims.csv").is_file()
+            big_claims = RESULTS / "mosaic_policies_inheritance_powered" / "replication_claims.csv"
+            checked = ""
+            if big_claims.is_file():
+                (c,) = [c for c in read_csv(big_claims) if c["metric"] == "normalized_return"]
+                checked = (f"; on its own {c['other_n']} held-out seeds `{c['other_verdict']}` "
+                           f"{float(c['other_mean_diff']):+.2f} [{float(c['other_ci_low']):+.2f}"
+                           f", {float(c['other_ci_high']):+.2f}], the claim {c['status']}")
             inheritance += (f" On {big['n']} new seeds, the size its spread asked: "
                             f"`{big['verdict']}` {_diff(big)}"
-                            + ("." if checked else " (its own held-out seeds not yet run)."))
+                            + (f"{checked}." if checked
+                               else " (its own held-out seeds not yet run)."))
     return (f"- **MOSAIC's policies** ([MOSAIC](docs/mosaic.md#mosaics-policies-tier-2)): "
             f"the paper's Table I conditions trained on the corridor for "
             f"{config['total_timesteps']:,} steps with {config['pebble']['max_feedback']} "

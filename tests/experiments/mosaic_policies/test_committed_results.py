@@ -182,9 +182,16 @@ def test_the_docs_read_of_inheritance_at_eighty_seeds_is_its_tests():
     folder = RESULTS / "mosaic_policies_inheritance_powered"
     (test,) = [t for t in _rows(folder / "tests.csv") if t["family"] == "primary"]
     assert (test["verdict"], test["n"]) == ("worse", "80")
-    assert not (folder / "replication_claims.csv").exists()  # the held-out seeds did not run
+    (claim,) = [c for c in _rows(folder / "replication_claims.csv")
+                if c["metric"] == "normalized_return"]
+    assert (claim["claim"], claim["other_verdict"], claim["other_n"], claim["status"]) == (
+        "worse", "undecided", "40", "not replicated")
+    held = _rows(folder / "replication" / "metrics.csv")
+    assert sorted({int(r["seed"]) for r in held}) == list(range(1300, 1340))
     page = " ".join((RESULTS.parent / "mosaic.md").read_text().split())
     diff = (f"{float(test['mean_diff']):+.2f} [{float(test['ci_low']):+.2f}, "
             f"{float(test['ci_high']):+.2f}]")
+    other = (f"{float(claim['other_mean_diff']):+.2f} [{float(claim['other_ci_low']):+.2f}, "
+             f"{float(claim['other_ci_high']):+.2f}]")
     assert f"Read (n = 80): without inheritance is `worse` than with it, {diff}" in page
-    assert "did not run in this session" in page
+    assert f"the difference is `undecided`, {other}" in page
