@@ -53,7 +53,8 @@ def run(tmp_path_factory) -> Path:
                                   "mosaic_policies_inheritance.yaml",
                                   "mosaic_policies_weights.yaml",
                                   "mosaic_policies_fit_audit.yaml",
-                                  "mosaic_policies_inheritance_powered.yaml"])
+                                  "mosaic_policies_inheritance_powered.yaml",
+                                  "mosaic_policies_budget_probe.yaml"])
 def test_shipped_configs_validate(name):
     kind, config = load_experiment_config(CONFIGS / name)
     assert kind.name == "mosaic_policies"
