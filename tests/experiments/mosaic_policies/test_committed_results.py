@@ -27,7 +27,9 @@ FOLDERS = [p for p in (RESULTS / "mosaic_policies_pilot", RESULTS / "mosaic_poli
                        RESULTS / "mosaic_policies_weights",
                        RESULTS / "mosaic_policies_weights" / "replication",
                        RESULTS / "mosaic_policies_fit_audit",
-                       RESULTS / "mosaic_policies_inheritance_powered")
+                       RESULTS / "mosaic_policies_fit_audit_schema3",
+                       RESULTS / "mosaic_policies_inheritance_powered",
+                       RESULTS / "mosaic_policies_inheritance_powered" / "replication")
            if (p / "metrics.csv").is_file()]
 
 
@@ -195,3 +197,29 @@ def test_the_docs_read_of_inheritance_at_eighty_seeds_is_its_tests():
              f"{float(claim['other_ci_high']):+.2f}]")
     assert f"Read (n = 80): without inheritance is `worse` than with it, {diff}" in page
     assert f"the difference is `undecided`, {other}" in page
+
+
+def test_the_per_session_rerun_of_the_audit_moved_only_weighted_mosaic():
+    from prefenvs.experiments.mosaic.policies.rerun import rerun_shift
+
+    before = _rows(RESULTS / "mosaic_policies_fit_audit" / "metrics.csv")
+    folder = RESULTS / "mosaic_policies_fit_audit_schema3"
+    after = _rows(folder / "metrics.csv")
+    contrasts = read_yaml(folder / "config.yaml").get("contrasts") or [
+        list(c) for c in MosaicPoliciesConfig.model_fields["contrasts"].default]
+    expected = rerun_shift(before, after, contrasts)
+    committed = _rows(folder / "shift.csv")
+    assert len(committed) == len(expected)
+    for got, want in zip(committed, expected, strict=True):
+        assert all(_same(got[k], want[k]) for k in want), (got, want)
+    moved = {r["row"] for r in expected if r["changed"]}
+    assert moved == {"weighted_mosaic", "weighted_mosaic - preference", "weighted_mosaic - mosaic"}
+    fits = _rows(folder / "reward_fits.csv")  # every run's own teacher gave all 60 answers
+    last = {}
+    for f in fits:
+        key = (f["condition"], f["seed"])
+        last[key] = max(last.get(key, 0), int(f["answers"]))
+    assert len(last) == 32 and set(last.values()) == {60}
+    page = " ".join((RESULTS.parent / "mosaic.md").read_text().split())
+    top = max(float(r["max_abs_shift"]) for r in expected)
+    assert f"by up to {top:.2f} on one seed" in page
