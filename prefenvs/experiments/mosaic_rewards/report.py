@@ -28,7 +28,8 @@ __all__ = ["COMPARISON_FIELDS", "FIELDS", "STOP_FIELDS", "TEST_FIELDS", "TEST_KE
            "claims_table", "conclusions", "contributions_table", "mosaic_rewards_table",
            "paired_tests", "pool_contributions", "read_metrics", "read_tests", "stop_reasons",
            "SUMMARY_CONTRASTS", "SUMMARY_FIELDS", "verdict_comparison", "verdict_summary",
-           "write_comparison", "write_report", "write_stop_reasons", "write_verdict_summary"]
+           "write_comparison", "write_report", "write_retest", "write_stop_reasons",
+           "write_verdict_summary"]
 
 FIELDS = ["task", "teacher", "ladder", "budget", "condition", "seed", "pool_seed", "answers",
           "person_seconds", *METRICS, "omega_angle", "omega", "objective_spearman",
@@ -388,3 +389,31 @@ def write_stop_reasons(folder: str | Path) -> None:
     folder = Path(folder)
     write_csv(folder / "stop_reasons.csv", stop_reasons(read_metrics(folder / "metrics.csv")),
               STOP_FIELDS)
+
+
+def write_retest(folder: str | Path, earlier: str | Path, metric: str = "spearman"
+                 ) -> list[dict[str, Any]]:
+    """Check an earlier run's claims on ``folder``'s primary run: ``retest_claims.csv``/``.md``.
+
+    For a run that repeats an earlier config on seeds and pools the earlier one never used
+    (e.g. at a larger n): every claim (not ``undecided``) of ``earlier``'s ``tests.csv`` on
+    ``metric`` is checked against ``folder``'s ``tests.csv`` by
+    :func:`prefenvs.experiments.claims.check_claims`, the rule of a held-out replication.
+
+    Args:
+        folder: the later run's folder (its ``tests.csv``); the files are written there.
+        earlier: the earlier run's folder.
+        metric: the metric whose claims are checked.
+
+    Returns:
+        The rows written (:data:`CLAIMS_FIELDS`).
+    """
+    from prefenvs.experiments.claims import check_claims
+    from prefenvs.experiments.runs import write_csv
+
+    folder, earlier = Path(folder), Path(earlier)
+    rows = check_claims([t for t in read_tests(earlier / "tests.csv") if t["metric"] == metric],
+                        read_tests(folder / "tests.csv"), TEST_KEYS)
+    write_csv(folder / "retest_claims.csv", rows, CLAIMS_FIELDS)
+    write_text(folder / "retest_claims.md", claims_table(rows, metric) + "\n")
+    return rows

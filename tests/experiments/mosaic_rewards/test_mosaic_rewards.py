@@ -188,3 +188,34 @@ def test_mu_weights_recover_the_scales():
     true = w / Scaled.scale
     assert omega_angle(got, true) < 5.0
     assert omega_angle(importance(w), true) > 30.0  # the true importances miss the scales
+
+
+def test_write_retest_checks_an_earlier_runs_claims_on_a_later_run(tmp_path):
+    from prefenvs.experiments.mosaic_rewards.report import TEST_FIELDS, write_retest
+    from prefenvs.experiments.runs import write_csv
+
+    def test(cond, verdict, mean, lo, hi, n, metric="spearman"):
+        return {"task": "T", "teacher": "noisy", "ladder": "labels", "budget": 100.0,
+                "metric": metric, "condition": cond, "baseline": "preference", "n": n,
+                "mean_diff": mean, "ci_low": lo, "ci_high": hi, "p": 0.01, "p_tost": 0.5,
+                "tost_margin": 0.1, "p_holm": 0.01, "verdict": verdict, "bound": 0.05,
+                "family": "primary"}
+
+    earlier, later = tmp_path / "n12", tmp_path / "n20"
+    earlier.mkdir(), later.mkdir()
+    write_csv(earlier / "tests.csv", [
+        test("mosaic", "worse", -0.09, -0.12, -0.05, 12),
+        test("mosaic_no_highlights", "equivalent", 0.0, -0.03, 0.03, 12),
+        test("oracle_weights", "undecided", 0.02, -0.01, 0.05, 12),       # no claim
+        test("mosaic", "worse", -0.2, -0.3, -0.1, 12, metric="epic")],   # other metric
+        TEST_FIELDS)
+    write_csv(later / "tests.csv", [
+        test("mosaic", "undecided", -0.04, -0.07, -0.01, 20),           # same sign, CI off 0
+        test("mosaic_no_highlights", "undecided", 0.04, -0.01, 0.09, 20),
+        test("oracle_weights", "better", 0.1, 0.06, 0.14, 20)], TEST_FIELDS)
+    rows = write_retest(later, earlier)
+    assert [(r["condition"], r["claim"], r["other_n"], r["status"]) for r in rows] == [
+        ("mosaic", "worse", 20, "held: same sign"),
+        ("mosaic_no_highlights", "equivalent", 20, "not replicated")]
+    assert (later / "retest_claims.csv").is_file()
+    assert "held: same sign" in (later / "retest_claims.md").read_text()
