@@ -28,6 +28,7 @@ FOLDERS = [p for p in (RESULTS / "mosaic_policies_pilot", RESULTS / "mosaic_poli
                        RESULTS / "mosaic_policies_weights" / "replication",
                        RESULTS / "mosaic_policies_fit_audit",
                        RESULTS / "mosaic_policies_fit_audit_schema3",
+                       RESULTS / "mosaic_policies_budget_probe",
                        RESULTS / "mosaic_policies_inheritance_powered",
                        RESULTS / "mosaic_policies_inheritance_powered" / "replication")
            if (p / "metrics.csv").is_file()]
@@ -223,3 +224,22 @@ def test_the_per_session_rerun_of_the_audit_moved_only_weighted_mosaic():
     page = " ".join((RESULTS.parent / "mosaic.md").read_text().split())
     top = max(float(r["max_abs_shift"]) for r in expected)
     assert f"by up to {top:.2f} on one seed" in page
+
+
+def test_the_budget_probe_shows_sac_at_its_plateau_from_step_4000():
+    from prefenvs.experiments.mosaic.policies.curves import mean_curves, normalized_by_step
+
+    folder = RESULTS / "mosaic_policies_budget_probe"
+    curves = _rows(folder / "curves.csv")
+    rows = mean_curves(curves, "prefenvs/SocialNav-v0")
+    for path, expected in ((folder / "mean_curves.csv", rows),
+                           (folder / "mean_curves_by_step.csv", normalized_by_step(rows))):
+        committed = _rows(path)
+        assert len(committed) == len(expected)
+        for got, want in zip(committed, expected, strict=True):
+            assert all(_same(got[k], want[k]) for k in want), (got, want)
+    sac = {r["timestep"]: r["normalized"] for r in rows if r["condition"] == "sac"}
+    late = [v for step, v in sac.items() if step >= 4000]
+    assert min(late) > 0.98 and max(sac) == 20000
+    page = " ".join((RESULTS.parent / "mosaic.md").read_text().split())
+    assert f"stays between {min(late):.3f} and 1 of it from step 4,000" in page
