@@ -62,8 +62,14 @@ class StoreQueue:
         return stored[0] if stored else None
 
     def record(self, query: Query, answer: Answer, teacher: str) -> int:
-        """Record exclusively: of several labellers answering at once exactly one wins."""
-        return self.store.record_answer(query, answer, teacher, exclusive=True)
+        """Record exclusively: of several labellers answering at once exactly one wins.
+
+        The answer is recorded in the session of the run that posted the query (the query's
+        stored session), so ``answers(session=...)`` finds a run's answers from the page too.
+        """
+        session = (self.store.query_session(query.query_id)
+                   if self.store.has_query(query.query_id) else None)
+        return self.store.record_answer(query, answer, teacher, exclusive=True, session=session)
 
     def history(self) -> list[StoredAnswer]:
         """Every answer of the store."""

@@ -72,3 +72,19 @@ def test_bad_scope_and_session_filters_are_named(tmp_path):
     with LabelStore(tmp_path / "l.sqlite") as store, pytest.raises(
             ValueError, match="session must be a str, None or ANY_SESSION, got int"):
         store.answers(session=3)
+
+
+def test_the_page_records_an_answer_in_the_session_that_posted_its_query(tmp_path):
+    from oracles.human.queue import StoreQueue
+
+    with LabelStore(tmp_path / "labels.sqlite") as store:
+        posted, loose = _query(0), _query(1)
+        store.add_query(posted, session="run-a")
+        queue = StoreQueue(store)
+        queue.record(posted, RatingAnswer(4), "human:alice")
+        queue.record(loose, RatingAnswer(2), "human:alice")  # not posted by any run
+        assert [(a.query_id, a.session) for a in store.answers()] == [
+            (posted.query_id, "run-a"), (loose.query_id, None)]
+        assert store.query_session(posted.query_id) == "run-a"
+        with pytest.raises(Exception, match="holds no query with id 'nope'"):
+            store.query_session("nope")

@@ -112,11 +112,23 @@ class StoreReads:
         Raises:
             LabelStoreError: if no such query is stored.
         """
+        return self._decode_query(query_id, self._query_column(query_id, "payload"))
+
+    def query_session(self, query_id: str) -> str | None:
+        """The session stored with a query (the first one that stored it), or None.
+
+        Raises:
+            LabelStoreError: if no such query is stored.
+        """
+        return self._query_column(query_id, "session")
+
+    def _query_column(self, query_id: str, column: str) -> Any:
         with self._read() as conn:
-            row = conn.execute("SELECT payload FROM queries WHERE id = ?", (query_id,)).fetchone()
+            row = conn.execute(f"SELECT {column} FROM queries WHERE id = ?",  # noqa: S608
+                               (query_id,)).fetchone()
         if row is None:
             raise LabelStoreError(f"label store {self.path} holds no query with id {query_id!r}")
-        return self._decode_query(query_id, row[0])
+        return row[0]
 
     def queries(self, kind: str | None = None, session: str | None = None) -> list[Query]:
         """Stored queries in the order they were first stored, optionally filtered.
