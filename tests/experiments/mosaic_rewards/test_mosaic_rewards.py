@@ -49,7 +49,8 @@ def test_committed_config_validates():
 
 @pytest.mark.parametrize("name", ["mosaic_rewards_converged.yaml", "mosaic_rewards_tasks.yaml",
                                   "mosaic_rewards_teachers.yaml",
-                                  "mosaic_rewards_mistake_buttonpress.yaml"])
+                                  "mosaic_rewards_mistake_buttonpress.yaml",
+                                  "mosaic_rewards_teachers20.yaml"])
 def test_converged_configs_are_declared_apart(name):
     """A converged run's seeds and pools are none that another MOSAIC tier-1 run used."""
     config = load_config(ROOT / "configs" / name, MosaicRewardsConfig)
