@@ -303,8 +303,11 @@ def mosaic_elsewhere() -> str:
     names = {"prefenvs/MO-ButtonPress-v0": "MO-ButtonPress", "mo-hopper-v5": "mo-hopper-v5",
              "prefenvs/SocialNav-v0": "the corridor"}
     parts = []
+    teacher_run = ("mosaic_rewards_teachers20"
+                   if (RESULTS / "mosaic_rewards_teachers20" / "verdicts.csv").is_file()
+                   else "mosaic_rewards_teachers")
     for folder, what in (("mosaic_rewards_tasks", "the oracle teacher"),
-                         ("mosaic_rewards_teachers", "B-Pref's noisy and mistake teachers")):
+                         (teacher_run, "B-Pref's noisy and mistake teachers")):
         path = RESULTS / folder / "verdicts.csv"
         if not path.is_file():
             continue
@@ -326,6 +329,14 @@ def mosaic_elsewhere() -> str:
             f"cell; the held-out status in parentheses), at 100 answers: MOSAIC w/o highlights "
             f"minus Preference {say('mosaic_no_highlights', 'preference')}; the highlight term "
             f"minus none {say('mosaic', 'mosaic_no_highlights')}.")
+        retest = RESULTS / folder / "retest_claims.csv"
+        if retest.is_file():
+            claims = [c for c in read_csv(retest) if c["metric"] == "spearman"]
+            parts.append(
+                f" Of the {len(claims)} Spearman claims an earlier run under these teachers "
+                f"made at n = {claims[0]['n'] if claims else 0}, "
+                f"{sum(c['status'] in HELD for c in claims)} held on this run's new seeds and "
+                f"pools.")
     lead = RESULTS / "mosaic_rewards_mistake_buttonpress" / "verdicts.csv"
     if lead.is_file():
         rows = {(r["condition"], r["baseline"]): r for r in read_csv(lead)}
@@ -345,7 +356,7 @@ def mosaic_elsewhere() -> str:
     if not parts:
         return (" Only the corridor and the oracle teacher were run, so nothing is claimed "
                 "for other tasks or teachers.")
-    if not (RESULTS / "mosaic_rewards_teachers" / "verdicts.csv").is_file():
+    if not (RESULTS / teacher_run / "verdicts.csv").is_file():
         parts.append(" Nothing is claimed for teachers other than the oracle.")
     return "".join(parts)
 
