@@ -30,8 +30,10 @@ class KindTimes(StrictModel):
     comparison) and grows with log2 of the options (Hick-Hyman): 4 + 2 log2 k s for the best
     of k (k = 2: the comparison's 6 s), a ranking of k is its k - 1 successive choices
     (sum over j = 2..k of 4 + 2 log2 j), and text adds ``typing`` seconds to a comparison.
-    Replays per segment: the study measured 1.02 views per rated and 1.14 per compared
-    roll-out (0.02 and 0.14; choices and rankings take the comparison's).
+    Replays per segment: the study reports 1.02 "replays per roll-out" for ratings and 1.14
+    for comparisons; we read them as views with the first showing counted (0.02 and 0.14
+    replays; the paper does not say which, its SD .03 around 1.02 fits this reading), and
+    choices and rankings take the comparison's.
     """
 
     rating: float = Field(4.0, ge=0)
