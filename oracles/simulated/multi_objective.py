@@ -19,9 +19,13 @@ the hidden weights w (shape (k,)):
   With ``eps_mistake`` > 0 each strict per-objective label is flipped with that probability,
   independently of the overall label and of each other: every label the person gives is wrong
   as often, so the per-objective labels are not a cleaner channel than the click. The
-  highlights are not corrupted: they come from the true returns even where the objective's
-  label was flipped, so under this teacher a learner that reads highlights has one channel
-  without mistakes (a highlight can contradict a flipped label);
+  highlights are not corrupted by default (``highlights_follow="returns"``): they come from
+  the true returns even where the objective's label was flipped, so under this teacher a
+  learner that reads highlights has one channel without mistakes (a highlight can contradict
+  a flipped label). With ``highlights_follow="labels"`` they follow the per-objective label as
+  given: a person who got an objective wrong highlights the segment they wrongly prefer on it
+  (its best window there, the worst window of the other), so the highlight explains the
+  mistake instead of correcting it;
   ``mention="all"`` (default) labels every objective with w_i != 0; ``mention="reasons"``
   labels only those the answer's reasons name (the ``max_reasons`` largest contributions to
   the preferred side, as the text says them) and leaves the others None, as a person who
@@ -51,10 +55,13 @@ import numpy as np
 from oracles.context import VECTOR_REWARDS_KEY
 from oracles.queries import Comparison, ComparisonAnswer, Highlight
 
-__all__ = ["MENTIONS", "MultiObjectiveTeacher", "PHRASES", "name_phrases", "window_sums"]
+__all__ = ["HIGHLIGHT_SOURCES", "MENTIONS", "MultiObjectiveTeacher", "PHRASES", "name_phrases",
+           "window_sums"]
 
 MENTIONS: tuple[str, ...] = ("all", "reasons")
 """Which objectives an answer labels: every weighted one, or those its reasons name."""
+HIGHLIGHT_SOURCES: tuple[str, ...] = ("returns", "labels")
+"""Where the highlights come from: the true returns, or each objective's label as given."""
 
 PHRASES: dict[str, dict[str, tuple[str, ...]]] = {
     "goal": {
@@ -169,7 +176,10 @@ class MultiObjectiveTeacher:
         beta: None for a rational teacher; else the rationality of a Bradley-Terry teacher.
         eps_mistake: probability of flipping each strict label, the overall one and each
             per-objective one independently (B-Pref's mistake teacher: 0.1). The text explains
-            the overall label as given, flipped or not; the highlights stay truthful.
+            the overall label as given, flipped or not.
+        highlights_follow: "returns" (default: the highlights come from the true returns,
+            never wrong) or "labels" (they follow each objective's label as given, flipped
+            or not; an objective with a tie or no label takes the true returns).
         equal_margin: utility difference at or below which the segments count as equal.
         per_objective_margin: return difference at or below which an objective is a tie.
         highlight_len: L, length of a highlighted window (time steps; clipped to T).
@@ -194,6 +204,7 @@ class MultiObjectiveTeacher:
         *,
         beta: float | None = None,
         eps_mistake: float = 0.0,
+        highlights_follow: str = "returns",
         equal_margin: float = 0.0,
         per_objective_margin: float = 1e-9,
         highlight_len: int = 10,
@@ -214,6 +225,9 @@ class MultiObjectiveTeacher:
             raise ValueError(f"beta must be > 0 or None (rational), got {beta}")
         if not 0.0 <= eps_mistake <= 1.0:
             raise ValueError(f"eps_mistake must be in [0, 1], got {eps_mistake}")
+        if highlights_follow not in HIGHLIGHT_SOURCES:
+            raise ValueError(f"highlights_follow must be one of {HIGHLIGHT_SOURCES}, got "
+                             f"{highlights_follow!r}")
         if highlight_len < 1:
             raise ValueError(f"highlight_len must be >= 1, got {highlight_len}")
         if not 0.0 <= highlight_fraction <= 1.0:
@@ -226,6 +240,7 @@ class MultiObjectiveTeacher:
         self.features = features
         self.beta = beta
         self.eps_mistake = float(eps_mistake)
+        self.highlights_follow = highlights_follow
         self.equal_margin = float(equal_margin)
         self.per_objective_margin = float(per_objective_margin)
         self.highlight_len = int(highlight_len)
@@ -297,14 +312,16 @@ class MultiObjectiveTeacher:
             None if s == 0 else self._mistake(self._label(float(s * d), margin))
             for s, d in zip(sign, R[1] - R[0], strict=True)
         )
+        given = per  # every objective's label, before "reasons" drops the unnamed ones
         if self.mention == "reasons":
             named = set(self._reason_objectives(mu, R))
             per = tuple(p if i in named else None for i, p in enumerate(per))
-        highlights = self._highlights(r, R, query.features is not None)
+        highlights = self._highlights(r, R, query.features is not None, given)
         text = self._text(mu, R) if self.text else None
         return ComparisonAnswer(mu=mu, text=text, per_objective=per, highlights=highlights)
 
-    def _highlights(self, r: np.ndarray, R: np.ndarray, named: bool) -> tuple[Highlight, ...]:
+    def _highlights(self, r: np.ndarray, R: np.ndarray, named: bool,
+                    labels: Sequence[float | None]) -> tuple[Highlight, ...]:
         k, T = len(self.features), r.shape[1]
         n = math.ceil(self.highlight_fraction * k) if self.highlight_fraction > 0 else 0
         eligible = np.flatnonzero(self.weights != 0)
@@ -316,6 +333,8 @@ class MultiObjectiveTeacher:
         for i in sorted(int(c) for c in chosen):
             g = np.sign(self.weights[i]) * r[:, :, i]  # goodness, (2, T)
             better = int(g[1].sum() > g[0].sum())
+            if self.highlights_follow == "labels" and labels[i] in (0.0, 1.0):
+                better = int(labels[i])  # the segment the person says is better on it
             s_hi = int(np.argmax(window_sums(g[better], L)))
             s_lo = int(np.argmin(window_sums(g[1 - better], L)))
             obj: str | int = self.features[i] if named else i

@@ -50,19 +50,22 @@ CONDITIONS: tuple[str, ...] = ("preference", "mosaic_no_highlights", "mosaic", "
   labels μ given the objectives' predicted return differences (uses only the answers: what a
   learner could do to put the objectives on one scale)."""
 
-TeacherName = Literal["oracle", "noisy", "mistake", "reasons"]
+TeacherName = Literal["oracle", "noisy", "mistake", "mistake_highlights", "reasons"]
 TEACHERS: dict[str, dict[str, Any]] = {
     "oracle": {"mention": "all"},
     "noisy": {"beta": 1.0, "mention": "all"},
     "mistake": {"eps_mistake": 0.1, "mention": "all"},
+    "mistake_highlights": {"eps_mistake": 0.1, "highlights_follow": "labels", "mention": "all"},
     "reasons": {"mention": "reasons"},
 }
 """Teacher name -> the :class:`oracles.MultiObjectiveTeacher` arguments it sets: the rational
 one; B-Pref's stochastic one (beta 1); B-Pref's mistake one (every strict label, the overall
-one and each per-objective one independently, flipped with probability 0.1, B-Pref's ε); and
-the rational one labelling only the objectives its reasons name (``mention="reasons"``, where
-μ inheritance acts; with "all" every objective of w_i != 0 has a label and ``no_inheritance``
-equals ``mosaic_no_highlights``)."""
+one and each per-objective one independently, flipped with probability 0.1, B-Pref's ε, its
+highlights from the true returns); the same mistake teacher whose highlights follow its
+labels as given (``highlights_follow="labels"``: a flipped objective's highlights point the
+wrong way too, so no channel is free of mistakes); and the rational one labelling only the
+objectives its reasons name (``mention="reasons"``, where μ inheritance acts; with "all" every
+objective of w_i != 0 has a label and ``no_inheritance`` equals ``mosaic_no_highlights``)."""
 
 METRICS: tuple[str, ...] = ("spearman", "pair_accuracy", "epic")
 """The scores of a combined reward on the held-out pool (EPIC needs the true reward as a

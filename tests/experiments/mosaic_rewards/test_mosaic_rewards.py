@@ -50,7 +50,8 @@ def test_committed_config_validates():
 @pytest.mark.parametrize("name", ["mosaic_rewards_converged.yaml", "mosaic_rewards_tasks.yaml",
                                   "mosaic_rewards_teachers.yaml",
                                   "mosaic_rewards_mistake_buttonpress.yaml",
-                                  "mosaic_rewards_teachers20.yaml"])
+                                  "mosaic_rewards_teachers20.yaml",
+                                  "mosaic_rewards_mistake_highlights.yaml"])
 def test_converged_configs_are_declared_apart(name):
     """A converged run's seeds and pools are none that another MOSAIC tier-1 run used."""
     config = load_config(ROOT / "configs" / name, MosaicRewardsConfig)
@@ -220,3 +221,16 @@ def test_write_retest_checks_an_earlier_runs_claims_on_a_later_run(tmp_path):
         ("mosaic_no_highlights", "equivalent", 20, "not replicated")]
     assert (later / "retest_claims.csv").is_file()
     assert "held: same sign" in (later / "retest_claims.md").read_text()
+
+
+def test_every_teacher_name_has_its_arguments():
+    from typing import get_args
+
+    from oracles import MultiObjectiveTeacher
+    from prefenvs.experiments.mosaic_rewards.config import TEACHERS, TeacherName
+
+    assert set(get_args(TeacherName)) == set(TEACHERS)
+    for name, kwargs in TEACHERS.items():  # each builds the teacher it names
+        teacher = MultiObjectiveTeacher([1.0, -1.0], ("a", "b"), **kwargs)
+        assert teacher.eps_mistake == kwargs.get("eps_mistake", 0.0), name
+    assert TEACHERS["mistake_highlights"]["highlights_follow"] == "labels"

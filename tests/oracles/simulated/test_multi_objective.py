@@ -210,3 +210,34 @@ def test_texts_on_an_env_without_phrases_name_its_objectives_and_recover_omega()
     omega = omega_from_feedback(parsed, features)
     assert omega[0] > omega[1] > omega[2] and omega.max() - omega.min() > 0.2
     np.testing.assert_array_equal(np.sign(objective_weights(parsed, features)), np.sign(weights))
+
+
+def test_highlights_follow_the_labels_given_when_asked(pairs):
+    """A person who got an objective wrong highlights the segment they say is better on it;
+    by default the highlights stay with the true returns."""
+    L = 5
+    follows = MultiObjectiveTeacher(WEIGHTS, FEATURES, eps_mistake=0.3, highlight_len=L,
+                                    highlight_fraction=1.0, highlights_follow="labels",
+                                    text=False, seed=4)
+    truthful = MultiObjectiveTeacher(WEIGHTS, FEATURES, eps_mistake=0.3, highlight_len=L,
+                                     highlight_fraction=1.0, text=False, seed=4)
+    against_truth = 0
+    for r in pairs:
+        a, b = follows.compare(_query(r)), truthful.compare(_query(r))
+        assert (a.mu, a.per_objective) == (b.mu, b.per_objective)  # the same draws
+        g = (np.sign(WEIGHTS) * r).transpose(0, 2, 1)  # goodness, (2, k, T)
+        for h in a.highlights:
+            i = FEATURES.index(h.objective)
+            said = int(a.per_objective[i])  # the segment the label prefers
+            assert h.segment == (said if h.best else 1 - said)
+            pick = window_sums(g[h.segment, i], L)
+            assert h.start == int(np.argmax(pick) if h.best else np.argmin(pick))
+            true_better = int(g[1, i].sum() > g[0, i].sum())
+            against_truth += h.best and h.segment != true_better
+        for h in b.highlights:  # the default: from the true returns, whatever the label
+            i = FEATURES.index(h.objective)
+            true_better = int(g[1, i].sum() > g[0, i].sum())
+            assert h.segment == (true_better if h.best else 1 - true_better)
+    assert against_truth > 100  # about 0.3 of the 1,000 best windows point the wrong way
+    with pytest.raises(ValueError, match="highlights_follow must be one of"):
+        MultiObjectiveTeacher(WEIGHTS, FEATURES, highlights_follow="truth")
