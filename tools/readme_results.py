@@ -353,6 +353,17 @@ def mosaic_elsewhere() -> str:
             f"highlights minus Preference {one('mosaic_no_highlights')}. That teacher errs "
             f"in each label independently and its highlights never err, which this lead "
             f"may rest on.")
+    erring = RESULTS / "mosaic_rewards_mistake_highlights" / "verdicts.csv"
+    if erring.is_file():
+        rows = {(r["teacher"], r["condition"], r["baseline"]): r for r in read_csv(erring)}
+        r = rows[("mistake_highlights", "mosaic", "preference")]
+        n = re.search(r"n = (\d+)", r["primary"]).group(1)
+        parts.append(
+            f" With highlights that err with the labels (a flipped objective's highlights "
+            f"point the wrong way; n = {n} new seeds, its held-out seeds not run): MOSAIC "
+            f"minus Preference `{r['primary'].split(' (n')[0]}`, so the lead does not need "
+            f"truthful highlights; it still assumes mistakes independent across an answer's "
+            f"labels.")
     if not parts:
         return (" Only the corridor and the oracle teacher were run, so nothing is claimed "
                 "for other tasks or teachers.")

@@ -25,10 +25,12 @@ ROOT = Path(__file__).resolve().parents[3]
 RESULTS = [(ROOT / "docs" / "results" / name, ROOT / "configs" / f"{name}.yaml")
            for name in ("mosaic_rewards", "mosaic_rewards_reasons", "mosaic_rewards_noisy",
                         "mosaic_rewards_converged", "mosaic_rewards_tasks",
-                        "mosaic_rewards_teachers", "mosaic_rewards_mistake_buttonpress")]
+                        "mosaic_rewards_teachers", "mosaic_rewards_mistake_buttonpress",
+                        "mosaic_rewards_teachers20", "mosaic_rewards_mistake_highlights")]
 CONVERGED = [ROOT / "docs" / "results" / name for name in (
     "mosaic_rewards_converged", "mosaic_rewards_tasks", "mosaic_rewards_teachers",
-    "mosaic_rewards_mistake_buttonpress")]
+    "mosaic_rewards_mistake_buttonpress", "mosaic_rewards_teachers20",
+    "mosaic_rewards_mistake_highlights")]
 
 
 def read_csv(path: Path) -> list[dict[str, str]]:
@@ -57,7 +59,8 @@ def test_tables_are_generated_from_the_csvs(folder, config_path, assert_same_tes
     ("mosaic_rewards_converged", "mosaic_rewards_converged"),
     ("mosaic_rewards_tasks", "mosaic_rewards_tasks"),
     ("mosaic_rewards_teachers", "mosaic_rewards_teachers"),
-    ("mosaic_rewards_mistake_buttonpress", "mosaic_rewards_mistake_buttonpress")])
+    ("mosaic_rewards_mistake_buttonpress", "mosaic_rewards_mistake_buttonpress"),
+    ("mosaic_rewards_teachers20", "mosaic_rewards_teachers20")])
 def test_replication_claims_are_the_held_out_runs(name, primary):
     """Each replication checks its primary (both capped ones ``mosaic_rewards``'s tests)."""
     from prefenvs.experiments.claims import check_claims
@@ -171,3 +174,53 @@ def test_the_docs_read_of_the_other_tasks_and_teachers_is_their_verdicts():
                  "The highlight term adds nothing on either task.",
                  "No MOSAIC condition is shown better than Preference under either teacher."):
         assert text in page
+
+
+def test_erring_highlights_leave_the_lead_and_the_docs_say_so():
+    """Highlights that follow the flipped labels: MOSAIC still better than Preference on
+    MO-ButtonPress; the run's declared held-out seeds did not run, and the docs say so."""
+    folder = ROOT / "docs" / "results" / "mosaic_rewards_mistake_highlights"
+    tests = {(t["teacher"], t["condition"], t["baseline"]): t
+             for t in read_tests(folder / "tests.csv") if t["metric"] == "spearman"}
+    for teacher in ("mistake", "mistake_highlights"):
+        assert tests[(teacher, "mosaic", "preference")]["verdict"] == "better"
+    without = [tests[(t, "mosaic_no_highlights", "preference")]["mean_diff"]
+               for t in ("mistake", "mistake_highlights")]
+    assert without[0] == without[1]  # it reads no highlights; the teachers' labels agree
+    assert not (folder / "replication_claims.csv").exists()
+    assert {r["held_out"] for r in read_csv(folder / "verdicts.csv")} == {"no replication"}
+    page = " ".join((ROOT / "docs" / "mosaic.md").read_text().split())
+    t = tests[("mistake_highlights", "mosaic", "preference")]
+    assert (f"MOSAIC is `better` than Preference by {t['mean_diff']:+.2f} "
+            f"[{t['ci_low']:+.2f}, {t['ci_high']:+.2f}]") in page
+    assert "did not run: stopped for time after the primary" in page
+
+
+def test_the_n20_run_retests_the_n12_claims_and_the_docs_say_what_it_found():
+    from prefenvs.experiments.claims import HELD, check_claims
+    from prefenvs.experiments.mosaic_rewards.report import TEST_KEYS
+
+    results = ROOT / "docs" / "results"
+    folder = results / "mosaic_rewards_teachers20"
+    earlier = [t for t in read_tests(results / "mosaic_rewards_teachers" / "tests.csv")
+               if t["metric"] == "spearman"]
+    claims = check_claims(earlier, read_tests(folder / "tests.csv"), TEST_KEYS)
+    assert [r["status"] for r in read_csv(folder / "retest_claims.csv")] == [
+        c["status"] for c in claims]
+    held = sum(c["status"] in HELD for c in claims)
+    own = [c for c in read_csv(folder / "replication_claims.csv") if c["metric"] == "spearman"]
+    page = " ".join((ROOT / "docs" / "mosaic.md").read_text().split())
+    assert (f"Of the n = 12 run's {len(claims)} Spearman claims, {held} held on these new seeds "
+            f"and pools") in page
+    assert (f"of this run's own {len(own)}, {sum(c['status'] in HELD for c in own)} held") in page
+    rows = {(r["task"].split("/")[-1], r["teacher"], r["condition"], r["baseline"],
+             r["rung"]): r["primary"].split()[0] for r in read_csv(folder / "verdicts.csv")}
+    bp, hop, corridor = "MO-ButtonPress-v0", "mo-hopper-v5", "SocialNav-v0"
+    assert rows[(bp, "mistake", "mosaic", "preference", "100 answers")] == "better"
+    for task in (bp, hop, corridor):
+        assert rows[(task, "noisy", "mosaic", "preference", "100 answers")] == "worse"
+        assert rows[(task, "noisy", "mosaic_no_highlights", "preference", "100 answers")] != \
+            "better"
+        for teacher in ("noisy", "mistake"):
+            assert rows[(task, teacher, "oracle_weights", "mosaic_no_highlights",
+                         "100 answers")] in ("equivalent", "negligible")
