@@ -165,8 +165,8 @@ def test_the_docs_give_test_as_numbers():
         hit_ratios, _diff(momentum), f"TOST p = {float(momentum['p_tost']):.2g}",
         "equivalent within +-0.05", _diff(absolute),
         f"Holm p = {float(absolute['p_holm']):.2g}",
-        f"{100 * agreement['preference_momentum']:.1f} % of pairs",
-        f"{100 * agreement['preference']:.1f} %",
+        f"a share {agreement['preference_momentum']:.3f} of pairs",
+        f"{agreement['preference']:.3f}",
     ]
     for page in ("cup_and_ball.md", "results.md"):
         text = _page(page)
