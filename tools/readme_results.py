@@ -360,10 +360,10 @@ def mosaic_elsewhere() -> str:
         n = re.search(r"n = (\d+)", r["primary"]).group(1)
         parts.append(
             f" With highlights that err with the labels (a flipped objective's highlights "
-            f"point the wrong way; n = {n} new seeds, its held-out seeds not run): MOSAIC "
-            f"minus Preference `{r['primary'].split(' (n')[0]}`, so the lead does not need "
-            f"truthful highlights; it still assumes mistakes independent across an answer's "
-            f"labels.")
+            f"point the wrong way; n = {n} new seeds): MOSAIC minus Preference "
+            f"`{r['primary'].split(' (n')[0]}` ({r['held_out'].split(' (n')[0]} on held-out "
+            f"seeds and pools), so the lead does not need truthful highlights; it still "
+            f"assumes mistakes independent across an answer's labels.")
     if not parts:
         return (" Only the corridor and the oracle teacher were run, so nothing is claimed "
                 "for other tasks or teachers.")

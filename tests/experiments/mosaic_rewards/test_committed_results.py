@@ -60,7 +60,8 @@ def test_tables_are_generated_from_the_csvs(folder, config_path, assert_same_tes
     ("mosaic_rewards_tasks", "mosaic_rewards_tasks"),
     ("mosaic_rewards_teachers", "mosaic_rewards_teachers"),
     ("mosaic_rewards_mistake_buttonpress", "mosaic_rewards_mistake_buttonpress"),
-    ("mosaic_rewards_teachers20", "mosaic_rewards_teachers20")])
+    ("mosaic_rewards_teachers20", "mosaic_rewards_teachers20"),
+    ("mosaic_rewards_mistake_highlights", "mosaic_rewards_mistake_highlights")])
 def test_replication_claims_are_the_held_out_runs(name, primary):
     """Each replication checks its primary (both capped ones ``mosaic_rewards``'s tests)."""
     from prefenvs.experiments.claims import check_claims
@@ -178,7 +179,7 @@ def test_the_docs_read_of_the_other_tasks_and_teachers_is_their_verdicts():
 
 def test_erring_highlights_leave_the_lead_and_the_docs_say_so():
     """Highlights that follow the flipped labels: MOSAIC still better than Preference on
-    MO-ButtonPress; the run's declared held-out seeds did not run, and the docs say so."""
+    MO-ButtonPress, held on the declared held-out seeds, and the docs say so."""
     folder = ROOT / "docs" / "results" / "mosaic_rewards_mistake_highlights"
     tests = {(t["teacher"], t["condition"], t["baseline"]): t
              for t in read_tests(folder / "tests.csv") if t["metric"] == "spearman"}
@@ -187,13 +188,15 @@ def test_erring_highlights_leave_the_lead_and_the_docs_say_so():
     without = [tests[(t, "mosaic_no_highlights", "preference")]["mean_diff"]
                for t in ("mistake", "mistake_highlights")]
     assert without[0] == without[1]  # it reads no highlights; the teachers' labels agree
-    assert not (folder / "replication_claims.csv").exists()
-    assert {r["held_out"] for r in read_csv(folder / "verdicts.csv")} == {"no replication"}
+    held = {(r["teacher"], r["condition"], r["baseline"]): r["held_out"]
+            for r in read_csv(folder / "verdicts.csv")}
+    for teacher in ("mistake", "mistake_highlights"):
+        assert held[(teacher, "mosaic", "preference")].startswith("held: better")
     page = " ".join((ROOT / "docs" / "mosaic.md").read_text().split())
     t = tests[("mistake_highlights", "mosaic", "preference")]
     assert (f"MOSAIC is `better` than Preference by {t['mean_diff']:+.2f} "
             f"[{t['ci_low']:+.2f}, {t['ci_high']:+.2f}]") in page
-    assert "did not run: stopped for time after the primary" in page
+    assert "both claims held on the held-out seeds and pools" in page
 
 
 def test_the_n20_run_retests_the_n12_claims_and_the_docs_say_what_it_found():
