@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from prefenvs.experiments.mosaic.policies.report import RANDOM, sac_curve
+from prefenvs.experiments.runs import write_csv
 from prefenvs.experiments.stats import summarize
 
 __all__ = ["CURVE_FIELDS", "mean_curves", "normalized_by_step"]
@@ -73,13 +74,6 @@ def normalized_by_step(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]
     return [table[k] for k in sorted(table)]
 
 
-def _write(path: Path, rows: Sequence[Mapping[str, Any]], fields: Sequence[str]) -> None:
-    with path.open("w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(fields), lineterminator="\n")
-        writer.writeheader()
-        writer.writerows(rows)
-
-
 def main(argv: Sequence[str] | None = None) -> None:
     """``RUN OUT.csv``: the mean curves of every task of a run folder.
 
@@ -94,9 +88,8 @@ def main(argv: Sequence[str] | None = None) -> None:
         curves = list(csv.DictReader(fh))
     rows = [row for task in dict.fromkeys(r["task"] for r in curves)
             for row in mean_curves(curves, task)]
-    _write(args.out, rows, CURVE_FIELDS)
-    wide = normalized_by_step(rows)
-    _write(args.out.with_name(args.out.stem + "_by_step.csv"), wide, list(wide[0]))
+    write_csv(args.out, rows, CURVE_FIELDS)
+    write_csv(args.out.with_name(args.out.stem + "_by_step.csv"), normalized_by_step(rows))
 
 
 if __name__ == "__main__":

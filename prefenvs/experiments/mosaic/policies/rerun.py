@@ -15,7 +15,6 @@ folders (the contrasts are those of AFTER's ``config.yaml``).
 from __future__ import annotations
 
 import argparse
-import csv
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -94,17 +93,13 @@ def rerun_shift(before: Sequence[Mapping[str, Any]], after: Sequence[Mapping[str
 def write_rerun_shift(before: Path, after: Path, out: Path,
                       contrasts: Sequence[Sequence[str]]) -> list[dict[str, Any]]:
     """Read two ``metrics.csv`` files, write their shift table to ``out`` and return it."""
-    rows = rerun_shift(_read(before), _read(after), contrasts)
-    with out.open("w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=SHIFT_FIELDS, lineterminator="\n")
-        writer.writeheader()
-        writer.writerows(rows)
+    from prefenvs.experiments.runs import read_csv_typed, write_csv
+
+    text = {"task", "condition"}
+    rows = rerun_shift(read_csv_typed(before, set(), text), read_csv_typed(after, set(), text),
+                       contrasts)
+    write_csv(out, rows, SHIFT_FIELDS)
     return rows
-
-
-def _read(path: Path) -> list[dict[str, str]]:
-    with path.open(newline="") as fh:
-        return list(csv.DictReader(fh))
 
 
 def main(argv: Sequence[str] | None = None) -> None:
