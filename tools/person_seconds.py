@@ -31,14 +31,14 @@ FIELDS = ["config", "task", "watch_seconds", "kind", "k", "seconds", "per_compar
 
 
 def _watch(kind: str, config: Any) -> dict[str, float]:
-    """Seconds to watch one segment once, per task id, as the kind's runner computes it."""
-    if kind == "feedback_kinds":
-        from prefenvs.experiments.feedback_kinds.runner import _watch_by_task
+    """Seconds to watch one segment once, per task id.
 
-        return _watch_by_task(config)
+    ``seconds_per_step`` or the env's dt, times the segment length the kind's runner uses.
+    """
     from prefenvs.experiments.common.segment_pools import watch_seconds
 
-    return {t.env_id: watch_seconds(t, config.pool.segment_len) for t in config.tasks}
+    length = config.pebble.segment_len if kind == "feedback_kinds" else config.pool.segment_len
+    return {t.env_id: watch_seconds(t, length) for t in config.tasks}
 
 
 def rows(configs: tuple[str, ...] = CONFIGS) -> list[dict[str, Any]]:
