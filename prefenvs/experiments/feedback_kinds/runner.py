@@ -42,7 +42,6 @@ since, answered from ``labels.sqlite``, so that no query is asked twice
 
 from __future__ import annotations
 
-import importlib
 import math
 import time
 import warnings
@@ -68,6 +67,7 @@ from prefenvs.experiments.common.person_time import (
     query_seconds,
 )
 from prefenvs.experiments.common.prefppo_runs import prefppo_builder, train_ppo_baseline
+from prefenvs.experiments.common.segment_pools import make_env, watch_seconds
 from prefenvs.experiments.feedback_kinds.config import (
     KINDS,
     FeedbackKindsConfig,
@@ -104,18 +104,7 @@ __all__ = ["FeedbackKindsConfig", "FeedbackTaskConfig", "KindTimes", "KINDS", "T
 
 # ------------------------------------------------------------------------------ one run
 def _make_env(task: FeedbackTaskConfig, seed: int) -> Any:
-    import gymnasium as gym
-
-    import prefenvs  # noqa: F401  (registers the ids)
-
-    for module in task.env_imports:
-        importlib.import_module(module)
-    if task.weights is not None:
-        from prefenvs.envs.multi_objective import make_mosaic_env
-
-        env = make_mosaic_env(task.env_id, task.weights, **task.env_kwargs)
-    else:
-        env = gym.make(task.env_id, **task.env_kwargs)
+    env = make_env(task.env_id, task.weights, task.env_kwargs, task.env_imports)
     env.reset(seed=seed)
     return env
 
@@ -256,18 +245,9 @@ def _people(config: FeedbackKindsConfig, task: FeedbackTaskConfig, store: Path,
 
 
 # ---------------------------------------------------------------------------- the experiment
-def _watch_seconds(task: FeedbackTaskConfig, segment_len: int) -> float:
-    if task.seconds_per_step is not None:
-        return task.seconds_per_step * segment_len
-    env = _make_env(task, 0)
-    dt = float(getattr(env.unwrapped, "dt", 0.05) or 0.05)
-    env.close()
-    return dt * segment_len
-
-
 def _watch_by_task(config: FeedbackKindsConfig) -> dict[str, float]:
-    """Seconds to watch one segment once, per task id (:func:`_watch_seconds`)."""
-    return {t.env_id: _watch_seconds(t, config.pebble.segment_len) for t in config.tasks}
+    """Seconds to watch one segment once, per task id (:func:`segment_pools.watch_seconds`)."""
+    return {t.env_id: watch_seconds(t, config.pebble.segment_len) for t in config.tasks}
 
 
 def _runs(config: FeedbackKindsConfig, watch: dict[str, float] | None = None
