@@ -3,6 +3,7 @@
 
     python bench/sac_speed.py [--tasks pendulum hopper buttonpress] [--threads 1 2]
                               [--rounds 4] [--chunk 100] [--no-split]
+                              [--csv bench/results/sac_speed.csv]
 
 For each task, SB3's SAC as it is (the anchor), :class:`agents.common.fast_sac.FastSAC` in float32
 and FastSAC in bfloat16 are built with the same seed, networks, batch and one gradient step per
@@ -23,6 +24,11 @@ timers (its total is printed beside the real ``train``'s). The floor is the FLOP
 update's matrix products (the fast step's, which skips the critic weight gradients SB3 computes
 in the actor loss) over the measured matmul throughput at the networks' main shape, plus the
 env step.
+
+``--csv PATH`` also writes what it prints: PATH the steps/s of each implementation and their
+ratios to SB3 (one row per task and thread count), ``PATH_split.csv`` the split (milliseconds
+per env step and share, per part) and ``PATH_floor.csv`` the floor (per arithmetic), each with
+the CPU, torch's version and the load average at start and end.
 """
 
 from __future__ import annotations
@@ -39,6 +45,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
+sys.path.insert(0, str(HERE))
 
 
 @dataclass(frozen=True)
@@ -285,6 +292,8 @@ def main() -> None:
     parser.add_argument("--chunk", type=int, default=100, help="steps per turn")
     parser.add_argument("--split-steps", type=int, default=200)
     parser.add_argument("--no-split", action="store_true")
+    parser.add_argument("--csv", type=Path, help="also write the tables to this CSV (and two "
+                        "beside it: _split, _floor)")
     args = parser.parse_args()
     warnings.filterwarnings("ignore")
     load0 = os.getloadavg()
@@ -297,18 +306,25 @@ def main() -> None:
           + " | fast float32 / SB3 | fast bfloat16 / SB3 |")
     print("|---" * (5 + len(KINDS)) + "|")
     results = {}
+    tables: dict[str, list[dict]] = {"": [], "_split": [], "_floor": []}
     for name in args.tasks:
         task = TASKS[name]
         for threads in args.threads:
             sps = side_by_side(task, threads, args.rounds, args.chunk)
             results[name, threads] = sps
             base = sps["SB3 SAC"]
+            tables[""].append({"task": task.name, "networks": "x".join(map(str, task.net_arch)),
+                               "batch": task.batch_size, "threads": threads,
+                               **{f"{k} steps/s": sps[k] for k in KINDS},
+                               "float32 / SB3": sps["FastSAC float32"] / base,
+                               "bfloat16 / SB3": sps["FastSAC bfloat16"] / base})
             print(f"| {task.name} | {'x'.join(map(str, task.net_arch))}, {task.batch_size} | "
                   f"{threads} | " + " | ".join(f"{sps[k]:.1f}" for k in KINDS)
                   + f" | {sps['FastSAC float32'] / base:.2f}x | "
                   f"{sps['FastSAC bfloat16'] / base:.2f}x |", flush=True)
     if args.no_split:
         print(f"\nload average at end {os.getloadavg()[0]:.2f}")
+        _write_tables(args.csv, tables, load0[0])
         return
     for name in args.tasks:
         task = TASKS[name]
@@ -326,6 +342,10 @@ def main() -> None:
         print("|---|---|---|")
         for k, v in sorted(parts.items(), key=lambda kv: -kv[1]):
             print(f"| {k} | {v * 1e3:.2f} | {v / per_step:.1%} |")
+            tables["_split"].append({"task": task.name, "part": k, "ms_per_step": v * 1e3,
+                                     "share": v / per_step, "step_ms": per_step * 1e3,
+                                     "real_train_ms": real_train * 1e3,
+                                     "timed_train_ms": timed_train * 1e3})
         env_ms = parts["env step"] * 1e3
         width = task.net_arch[0]
         print(f"\nFloor: one update's products are {fast_flops / 1e6:.0f} MFLOP "
@@ -338,12 +358,35 @@ def main() -> None:
             floor_ms = fast_flops / flops * 1e3
             print(f"| {dtype} | {flops / 1e9:.0f} GFLOP/s | {floor_ms:.2f} | "
                   f"{1e3 / (floor_ms + env_ms):.0f} |")
+            tables["_floor"].append({"task": task.name, "arithmetic": dtype,
+                                     "update_mflop": fast_flops / 1e6,
+                                     "sb3_update_mflop": sb3_flops / 1e6,
+                                     "matmul_gflop_per_s": flops / 1e9, "floor_ms": floor_ms,
+                                     "env_step_ms": env_ms,
+                                     "floor_steps_per_s": 1e3 / (floor_ms + env_ms)})
         for threads in args.threads:
             sps = results.get((name, threads))
             if sps:
                 print(f"measured ({threads} thread{'s' if threads > 1 else ''}): "
                       + ", ".join(f"{k} {sps[k]:.0f}" for k in KINDS) + " steps/s")
     print(f"\nload average at end {os.getloadavg()[0]:.2f} (1 min)")
+    _write_tables(args.csv, tables, load0[0])
+
+
+def _write_tables(path: Path | None, tables: dict[str, list[dict]], load_start: float) -> None:
+    """Each table of ``tables`` (suffix: rows) as ``path`` + suffix, with the machine's state."""
+    if path is None:
+        return
+    import torch
+    from sac_step_speed import _cpu_name, write_csv
+
+    machine = {"cpu": _cpu_name(), "cores": os.cpu_count(), "torch": torch.__version__,
+               "stable_baselines3": _version("stable_baselines3"),
+               "load_start": round(load_start, 2), "load_end": round(os.getloadavg()[0], 2)}
+    for suffix, rows in tables.items():
+        if rows:
+            write_csv(path.with_name(path.stem + suffix + path.suffix),
+                      [{**row, **machine} for row in rows])
 
 
 def _prod(shape) -> int:

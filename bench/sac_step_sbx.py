@@ -3,6 +3,7 @@
 
     taskset -c 0 SBX_VENV/bin/python bench/sac_step_sbx.py [--tasks pendulum buttonpress]
         [--repeats 21] [--steps 6] [--out bench/results/sac_step_sbx.csv]
+    python bench/sac_step_sbx.py --from-csv bench/results/sac_step_sbx.csv   # the summary only
 
 sbx-rl is not a dependency: run this from a throwaway venv that sees the project's packages,
 e.g. ``python -m venv --system-site-packages /tmp/sbxvenv``, a ``.pth`` file there naming
@@ -12,8 +13,11 @@ The three take the same networks with SB3's actor (sbx has no tanh-bounded log-s
 256 x 256, batch 256, and button-press-v3's networks 3 x 256, batch 512. Each is timed as
 ``bench/sac_step_speed.py`` times (``train(1, batch_size)`` on a buffer filled by
 ``learning_starts`` random steps, alternating turns, median of the per-turn ratios against
-SB3). sbx's step is one jitted update (compiled before the timing) and logs its losses with
-``.item()``, so each timed call waits for its result. JAX runs on one thread (``XLA_FLAGS``).
+SB3). The summary (``sac_step_sbx_summary.csv`` beside the per-turn CSV, remade from it by
+``--from-csv`` without sbx) gives per task the median and quartiles of the per-turn ratios of
+FastSAC and sbx against SB3 and of sbx against FastSAC. sbx's step is one jitted update
+(compiled before the timing) and logs its losses with ``.item()``, so each timed call waits
+for its result. JAX runs on one thread (``XLA_FLAGS``).
 """
 
 from __future__ import annotations
@@ -63,6 +67,36 @@ def build(task: str, path: str):
     return model
 
 
+PAIRS = (("fast", "sb3"), ("sbx", "sb3"), ("sbx", "fast"))
+"""(path, against) of the summary's ratios."""
+
+
+def summarize(rows: list[dict]) -> list[dict]:
+    """Per task and pair of PAIRS: median and quartiles of the per-turn steps/s ratios.
+
+    ``rows``: the per-turn rows (task, networks, batch, path, repeat, steps_per_s, ...); a turn
+    of one path is paired with the same repeat of the other. Quartiles are
+    ``statistics.quantiles(n=4)`` (its default, exclusive method), as ``sac_step_speed.py``.
+    """
+    summary = []
+    for task in dict.fromkeys(r["task"] for r in rows):
+        of_task = [r for r in rows if r["task"] == task]
+        speed = {(r["path"], int(r["repeat"])): float(r["steps_per_s"]) for r in of_task}
+        repeats = sorted({int(r["repeat"]) for r in of_task})
+        for path, against in PAIRS:
+            ratios = [speed[path, k] / speed[against, k] for k in repeats]
+            q1, _, q3 = statistics.quantiles(ratios, n=4)
+            summary.append({"task": task, "networks": of_task[0]["networks"],
+                            "batch": of_task[0]["batch"], "path": path, "against": against,
+                            "median_ratio": statistics.median(ratios), "ratio_q1": q1,
+                            "ratio_q3": q3, "turns": len(repeats)})
+    return summary
+
+
+def _summary_path(out: Path) -> Path:
+    return out.with_name(out.stem + "_summary.csv")
+
+
 def main() -> None:
     from sac_step_speed import _cpu_name, time_turns, write_csv
 
@@ -71,7 +105,15 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=21)
     parser.add_argument("--steps", type=int, default=6, help="updates per turn")
     parser.add_argument("--out", type=Path, default=HERE / "results" / "sac_step_sbx.csv")
+    parser.add_argument("--from-csv", type=Path, metavar="CSV",
+                        help="only remake the summary from a per-turn CSV (no sbx needed)")
     args = parser.parse_args()
+    if args.from_csv is not None:
+        import csv
+
+        with args.from_csv.open(newline="") as fh:
+            write_csv(_summary_path(args.from_csv), summarize(list(csv.DictReader(fh))))
+        return
     from importlib.metadata import version
 
     import jax
@@ -103,6 +145,7 @@ def main() -> None:
                   **versions} for r in turns]
     print(f"\nload average at end {os.getloadavg()[0]:.2f} (1 min)")
     write_csv(args.out, rows)
+    write_csv(_summary_path(args.out), summarize(rows))
 
 
 if __name__ == "__main__":

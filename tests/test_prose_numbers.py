@@ -80,6 +80,8 @@ def test_the_numbers_prose_writes_are_found_and_versions_links_and_code_are_not(
         ".133", ".30", "1.5e-3", "−0.05"]
     assert found("torch 2.13.0, v0.5, [a run](results/0.5/x.csv), https://arxiv.org/abs/2106.05"
                  "091 and `0.97` in code") == []
+    assert found("the paper's Sec. 2.1, Section 2.5, Secs. 3.3-3.4 and § 4.2 give 0.19") == [
+        "0.19"]
     assert prose_numbers.traces("0.09", [0.085]) and not prose_numbers.traces("0.09", [0.0849])
     assert prose_numbers.traces("1.5e-3", [0.00152]) and not prose_numbers.traces("1.5e-3",
                                                                                   [0.0016])

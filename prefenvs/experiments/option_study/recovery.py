@@ -42,7 +42,8 @@ from prefenvs.experiments.runs import (
 from prefenvs.experiments.stats import mean_ci, too_small, with_ci
 
 __all__ = ["RecoveryConfig", "dominated_pick_rate", "executions_to_match", "goal_check",
-           "preference_recovery", "recovery_markdown", "recovery_table", "run_recovery"]
+           "preference_recovery", "read_recovery_table", "recovery_digest", "recovery_markdown",
+           "recovery_table", "run_recovery"]
 
 
 class RecoveryConfig(StrictModel):
@@ -184,7 +185,7 @@ def dominated_pick_rate(demo: np.ndarray, front_kwargs: dict, screens: int, temp
 
 
 def run_recovery(config: RecoveryConfig, out_dir: Path, verbose: int = 1) -> Path:
-    """Run the evaluation into a run folder (recovery.csv, figure, summary.md)."""
+    """Run the evaluation into a run folder (recovery.csv, digest.csv, figure, summary.md)."""
     from prefenvs.experiments.option_study.figures import plot_recovery
 
     out = start_run_folder(out_dir, config)
@@ -194,6 +195,7 @@ def run_recovery(config: RecoveryConfig, out_dir: Path, verbose: int = 1) -> Pat
                              data["floor"])
     write_text(out / "summary.md", text)
     write_csv(out / "recovery.csv", table)
+    write_csv(out / "digest.csv", recovery_digest(table))
     plot_recovery(data["results"], out / "recovery.png")
     if verbose:
         print(text)
@@ -213,6 +215,40 @@ def recovery_table(results: dict[tuple, dict[str, dict[str, np.ndarray]]]) -> li
                     row[k] = float(m[i])
                     row[f"{k}_ci95"] = float(h[i])
                 rows.append(row)
+    return rows
+
+
+def read_recovery_table(path: str | Path) -> list[dict]:
+    """The rows of a run's ``recovery.csv`` (:func:`recovery_table`), with their types."""
+    from prefenvs.experiments.runs import read_csv_typed
+
+    return read_csv_typed(path, ints={"execution", "n"}, text={"user_kind", "presenter"})
+
+
+DIGEST_COLUMNS: dict[str, tuple[int, ...]] = {"error": (1, 2, 5), "error_front": (5,)}
+"""The digest's metrics and the executions each is shown at."""
+
+
+def recovery_digest(table: list[dict], columns: dict[str, tuple[int, ...]] | None = None
+                    ) -> list[dict]:
+    """One row per user kind and temperature: each presenter's mean metrics at a few executions.
+
+    ``table``: :func:`recovery_table`'s rows; ``columns``: metric -> executions (default
+    :data:`DIGEST_COLUMNS`). Columns: ``user_kind``, ``temperature``, then per metric, presenter
+    and execution ``"{presenter} {metric} {execution}"`` (the mean over users; the CI
+    half-widths stay in ``recovery.csv``). An execution the run did not reach is left out.
+    """
+    ran = {r["execution"] for r in table}
+    presenters = list(dict.fromkeys(r["presenter"] for r in table))
+    by = {(r["user_kind"], r["temperature"], r["presenter"], r["execution"]): r for r in table}
+    rows = []
+    for kind, temperature in dict.fromkeys((r["user_kind"], r["temperature"]) for r in table):
+        row: dict = {"user_kind": kind, "temperature": temperature}
+        for metric, executions in (columns or DIGEST_COLUMNS).items():
+            for presenter in presenters:
+                for e in (e for e in executions if e in ran):
+                    row[f"{presenter} {metric} {e}"] = by[kind, temperature, presenter, e][metric]
+        rows.append(row)
     return rows
 
 
