@@ -1,5 +1,5 @@
 """The committed policy-level μ-inheritance ablation: its table regenerates from metrics.csv,
-and the paired difference docs/learners.md states is the CSV's."""
+and the paired difference behind docs/learners.md's "not told apart" is the CSV's."""
 
 from __future__ import annotations
 
