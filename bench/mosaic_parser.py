@@ -20,6 +20,10 @@ reads no preference: what a parser without clauses, negation or comparatives get
 per-field accuracy per case and the time per sentence.
 
     python bench/mosaic_parser.py [--similarity minilm] [--dev]
+                                  [--csv bench/results/mosaic_parser.csv]
+
+``--csv`` also writes the table: one row per case and parser, the fields' accuracies and the
+milliseconds per sentence.
 """
 
 from __future__ import annotations
@@ -61,23 +65,43 @@ class KeywordBaseline:
         return ParsedFeedback(None, tuple(recs), "keywords")
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--similarity", default="none", choices=("none", "minilm"))
-    ap.add_argument("--dev", action="store_true", help="measure the dev sets instead")
-    args = ap.parse_args()
-    ours = OfflineParser(similarity=args.similarity)
-    print(f"{'case':26s} {'n':>4s} {'parser':9s} " + " ".join(f"{f[:11]:>11s}" for f in FIELDS)
-          + f" {'ms/sent':>8s}")
-    for label, file, naming in DEV if args.dev else HELDOUT:
+def measure(cases=HELDOUT, similarity: str = "none") -> list[dict]:
+    """One row per case and parser (keywords, offline): each field's accuracy, ms per sentence."""
+    ours = OfflineParser(similarity=similarity)
+    rows = []
+    for label, file, naming in cases:
         data = load_labelled(DATA / file, naming)
         for name, parser in (("keywords", KeywordBaseline()), ("offline", ours)):
             parser.parse("warm up", data[0].features)
             start = time.perf_counter()
             res = evaluate_parser(parser, data)
             ms = 1000 * (time.perf_counter() - start) / len(data)
-            print(f"{label:26s} {len(data):4d} {name:9s} "
-                  + " ".join(f"{res[f]:11.3f}" for f in FIELDS) + f" {ms:8.1f}")
+            rows.append({"case": label, "sentences": len(data), "parser": name,
+                         **{f: res[f] for f in FIELDS}, "ms_per_sentence": ms})
+    return rows
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--similarity", default="none", choices=("none", "minilm"))
+    ap.add_argument("--dev", action="store_true", help="measure the dev sets instead")
+    ap.add_argument("--csv", type=Path, help="also write the table to this CSV")
+    args = ap.parse_args()
+    rows = measure(DEV if args.dev else HELDOUT, args.similarity)
+    print(f"{'case':26s} {'n':>4s} {'parser':9s} " + " ".join(f"{f[:11]:>11s}" for f in FIELDS)
+          + f" {'ms/sent':>8s}")
+    for r in rows:
+        print(f"{r['case']:26s} {r['sentences']:4d} {r['parser']:9s} "
+              + " ".join(f"{r[f]:11.3f}" for f in FIELDS) + f" {r['ms_per_sentence']:8.1f}")
+    if args.csv is not None:
+        import csv
+
+        args.csv.parent.mkdir(parents=True, exist_ok=True)
+        with args.csv.open("w", newline="") as fh:
+            writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+            writer.writeheader()
+            writer.writerows(rows)
+        print(f"wrote {args.csv}")
 
 
 if __name__ == "__main__":
