@@ -42,3 +42,12 @@ def test_only_shared_seeds_count_and_disjoint_runs_are_an_error():
     assert (row["n"], row["changed"]) == (3, 0)
     with pytest.raises(ValueError, match="share no"):
         rerun_shift(before, _rows({"pref": [0.1, 0.2, 0.3]}, task="other"), [])
+
+
+def test_a_seed_filter_keeps_only_those_seeds():
+    before = _rows({"pref": [0.1, 0.2, 0.3, 0.4]})  # seeds 10-13
+    after = _rows({"pref": [0.1, 0.2, 0.9, 0.4]})
+    (row,) = rerun_shift(before, after, [], seeds=range(10, 12))
+    assert (row["n"], row["changed"]) == (2, 0)
+    (row,) = rerun_shift(before, after, [], seeds=[12, 13, 99])
+    assert (row["n"], row["changed"]) == (2, 1)

@@ -8,14 +8,15 @@ changed and by how much (after minus before, paired by seed, with its 95 % t int
 per contrast what the paired difference was before and after. It is descriptive: the seeds
 are the earlier run's own, and nothing is claimed on them.
 
-Run ``python -m prefenvs.experiments.mosaic.policies.rerun BEFORE AFTER OUT.csv`` on two run
-folders (the contrasts are those of AFTER's ``config.yaml``).
+Run ``python -m prefenvs.experiments.mosaic.policies.rerun BEFORE AFTER OUT.csv [--seeds
+508-523]`` on two run folders (the contrasts are those of AFTER's ``config.yaml``; ``--seeds``
+keeps only those seeds, e.g. the ones a premise check trained again).
 """
 
 from __future__ import annotations
 
 import argparse
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -34,10 +35,12 @@ than 1e-12; ``shift_low`` / ``shift_high`` is the 95 % t interval of the shift."
 _TOLERANCE = 1e-12
 
 
-def _by_seed(rows: Sequence[Mapping[str, Any]], metric: str
+def _by_seed(rows: Sequence[Mapping[str, Any]], metric: str, keep: Collection[int] | None
              ) -> dict[tuple[str, str], dict[int, float]]:
     out: dict[tuple[str, str], dict[int, float]] = {}
     for r in rows:
+        if keep is not None and int(r["seed"]) not in keep:
+            continue
         out.setdefault((r["task"], r["condition"]), {})[int(r["seed"])] = float(r[metric])
     return out
 
@@ -54,8 +57,8 @@ def _row(task: str, name: str, before: Sequence[float], after: Sequence[float]
 
 
 def rerun_shift(before: Sequence[Mapping[str, Any]], after: Sequence[Mapping[str, Any]],
-                contrasts: Sequence[Sequence[str]], metric: str = "normalized_return"
-                ) -> list[dict[str, Any]]:
+                contrasts: Sequence[Sequence[str]], metric: str = "normalized_return",
+                seeds: Collection[int] | None = None) -> list[dict[str, Any]]:
     """The shift table (:data:`SHIFT_FIELDS`) of a re-run, over the seeds both runs have.
 
     Args:
@@ -64,11 +67,12 @@ def rerun_shift(before: Sequence[Mapping[str, Any]], after: Sequence[Mapping[str
         after: the same of the re-run.
         contrasts: ``[condition, baseline]`` pairs, as the config's ``contrasts``.
         metric: the column compared.
+        seeds: only these seeds (None: every seed both runs have).
 
     Raises:
         ValueError: if the runs share no (task, condition, seed).
     """
-    old, new = _by_seed(before, metric), _by_seed(after, metric)
+    old, new = _by_seed(before, metric, seeds), _by_seed(after, metric, seeds)
     out: list[dict[str, Any]] = []
     for key in (k for k in old if k in new):
         seeds = sorted(set(old[key]) & set(new[key]))
@@ -90,14 +94,14 @@ def rerun_shift(before: Sequence[Mapping[str, Any]], after: Sequence[Mapping[str
     return out
 
 
-def write_rerun_shift(before: Path, after: Path, out: Path,
-                      contrasts: Sequence[Sequence[str]]) -> list[dict[str, Any]]:
+def write_rerun_shift(before: Path, after: Path, out: Path, contrasts: Sequence[Sequence[str]],
+                      seeds: Collection[int] | None = None) -> list[dict[str, Any]]:
     """Read two ``metrics.csv`` files, write their shift table to ``out`` and return it."""
     from prefenvs.experiments.runs import read_csv_typed, write_csv
 
     text = {"task", "condition"}
     rows = rerun_shift(read_csv_typed(before, set(), text), read_csv_typed(after, set(), text),
-                       contrasts)
+                       contrasts, seeds=seeds)
     write_csv(out, rows, SHIFT_FIELDS)
     return rows
 
@@ -110,10 +114,17 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("before", type=Path, help="the earlier run folder")
     parser.add_argument("after", type=Path, help="the re-run's folder")
     parser.add_argument("out", type=Path, help="the shift table to write (CSV)")
+    parser.add_argument("--seeds", help="only these seeds: FIRST-LAST (inclusive)")
     args = parser.parse_args(argv)
+    seeds = None
+    if args.seeds is not None:
+        first, _, last = args.seeds.partition("-")
+        if not (first.isdigit() and last.isdigit() and int(first) <= int(last)):
+            parser.error(f"--seeds {args.seeds!r}: expected FIRST-LAST, e.g. 508-523")
+        seeds = range(int(first), int(last) + 1)
     _, config = load_experiment_config(args.after / "config.yaml")
     write_rerun_shift(args.before / "metrics.csv", args.after / "metrics.csv", args.out,
-                      config.contrasts)
+                      config.contrasts, seeds)
 
 
 if __name__ == "__main__":
