@@ -65,7 +65,8 @@ class KeywordBaseline:
         return ParsedFeedback(None, tuple(recs), "keywords")
 
 
-def measure(cases=HELDOUT, similarity: str = "none") -> list[dict]:
+def measure(cases: tuple[tuple[str, str, str | None], ...] = HELDOUT, similarity: str = "none"
+            ) -> list[dict]:
     """One row per case and parser (keywords, offline): each field's accuracy, ms per sentence."""
     ours = OfflineParser(similarity=similarity)
     rows = []

@@ -4,11 +4,11 @@ Run: ``nice python bench/preference_recovery.py [--users 100] [--out runs/recove
 [--space before]``. For simulated users whose p* is on the front, near it, uniform in the cube,
 or shifting between two tasks, at several Luce temperatures, it reports after each execution
 the mean and 95% CI of the estimate error ||p_i - p*||, the error to the front point nearest
-p* (the floor a front-bound estimate can reach) and the regret of the executed option, and
-whether ours meets the goal (never worse than the paper, the paper's 5-execution error within
-2 executions); and the paper's validation (dominated options are picked less often). Same as
-``prefenvs run configs/preference_recovery.yaml``. ``--space before`` uses the space before
-issue 14 (per-axis extrema as key points, the whole front).
+p* (how far the estimate is from the best option the front offers) and the regret of the
+executed option, and whether ours meets the goal (never worse than the paper, the paper's
+5-execution error within 2 executions); and the paper's validation (dominated options are
+picked less often). Same as ``prefenvs run configs/preference_recovery.yaml``. ``--space
+before`` uses the space before issue 14 (per-axis extrema as key points, the whole front).
 """
 
 from __future__ import annotations

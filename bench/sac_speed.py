@@ -85,6 +85,9 @@ TASKS = {
 }
 
 KINDS = ("SB3 SAC", "FastSAC float32", "FastSAC bfloat16")
+CSV_NAMES = {"SB3 SAC": "sb3_steps_per_s", "FastSAC float32": "fast_float32_steps_per_s",
+             "FastSAC bfloat16": "fast_bfloat16_steps_per_s"}
+"""Each implementation's column in ``--csv``'s table."""
 
 
 def build(kind: str, task: Task, seed: int = 0):
@@ -315,9 +318,9 @@ def main() -> None:
             base = sps["SB3 SAC"]
             tables[""].append({"task": task.name, "networks": "x".join(map(str, task.net_arch)),
                                "batch": task.batch_size, "threads": threads,
-                               **{f"{k} steps/s": sps[k] for k in KINDS},
-                               "float32 / SB3": sps["FastSAC float32"] / base,
-                               "bfloat16 / SB3": sps["FastSAC bfloat16"] / base})
+                               **{CSV_NAMES[k]: sps[k] for k in KINDS},
+                               "float32_vs_sb3": sps["FastSAC float32"] / base,
+                               "bfloat16_vs_sb3": sps["FastSAC bfloat16"] / base})
             print(f"| {task.name} | {'x'.join(map(str, task.net_arch))}, {task.batch_size} | "
                   f"{threads} | " + " | ".join(f"{sps[k]:.1f}" for k in KINDS)
                   + f" | {sps['FastSAC float32'] / base:.2f}x | "

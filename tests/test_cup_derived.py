@@ -48,3 +48,27 @@ def test_check_fails_on_a_stale_file(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(cup_derived, "PAPER_OUT", stale)
     assert cup_derived.main(["--check"]) == 1
     assert "is not what the committed data gives" in capsys.readouterr().err
+
+
+def test_study1_at_the_papers_size_by_hand():
+    """The first 15 seeds per condition of cup_study1, a miss counted as the budget, by pandas
+    and scipy's Mann-Whitney U (two-sided), not by the tool's code."""
+    import pandas as pd
+    import yaml
+    from scipy import stats
+
+    run = cup_derived.STUDY1
+    budget = yaml.safe_load((run / "config.yaml").read_text())["max_rollouts"]
+    runs = pd.read_csv(run / "metrics.csv")
+    rows = {(r["metric"], r["condition"]): r for r in cup_derived.paper_rows()
+            if r["source"].startswith("cup_study1")}
+    for metric, column in (("first hit", "first_hit"), ("hit ratio", "hit_ratio")):
+        values = {}
+        for condition in ("absolute", "preference"):
+            first = runs[runs["condition"] == condition].sort_values("seed").head(15)
+            values[condition] = first[column].fillna(budget).to_numpy(dtype=float)
+            assert rows[(metric, condition)]["mean"] == pytest.approx(
+                values[condition].mean(), abs=1e-6)
+        p = stats.mannwhitneyu(values["absolute"], values["preference"],
+                               alternative="two-sided").pvalue
+        assert rows[(metric, "absolute")]["rank_sum_p"] == pytest.approx(p, rel=1e-5)

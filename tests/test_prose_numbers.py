@@ -83,6 +83,7 @@ def test_the_numbers_prose_writes_are_found_and_versions_links_and_code_are_not(
     assert found("the paper's Sec. 2.1, Section 2.5, Secs. 3.3-3.4 and § 4.2 give 0.19") == [
         "0.19"]
     assert found("Python 3.10 or newer, 0.25 s") == ["0.25"]
+    assert found("as in Sec. 3 -0.09 lower, Section 2 - 0.3 apart") == ["-0.09", "0.3"]
     assert prose_numbers.traces("0.09", [0.085]) and not prose_numbers.traces("0.09", [0.0849])
     assert prose_numbers.traces("1.5e-3", [0.00152]) and not prose_numbers.traces("1.5e-3",
                                                                                   [0.0016])

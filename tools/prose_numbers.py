@@ -65,7 +65,7 @@ HIDDEN = (re.compile(r"^(```|~~~).*?^\1", re.S | re.M),                     # co
           re.compile(r"\]\([^)\s]*\)"),                                        # link targets
           re.compile(r"https?://\S+"),                                         # bare URLs
           re.compile(r"(?:\bSec(?:tion)?s?\.?|§)\s*\d+(?:\.\d+)*"             # "Sec. 2.1",
-                     r"(?:\s*[-–]\s*\d+(?:\.\d+)*)?"),                        # "Sec. 3.3-3.4"
+                     r"(?:[-–]\d+(?:\.\d+)*)?"),                                # "Sec. 3.3-3.4"
           re.compile(r"\bPython \d+\.\d+"))                                     # a version
 HEADING = re.compile(r"^#{1,6} .*$", re.M)
 

@@ -433,7 +433,25 @@ def mosaic_policies() -> str:
             f"{tests[0]['n']}; the pilot's power analysis asked for at most "
             f"{max(power, default=0)}): {parts}. Of the {len(claims)} claims, {held} held on "
             f"the {len(config['replication']['seeds'])} held-out seeds declared with the run."
-            f"{inheritance}{policy_weights()} Only the corridor ran at tier 2.")
+            f"{inheritance}{policy_weights()}{budget_20k()} Only the corridor ran at tier 2.")
+
+
+def budget_20k() -> str:
+    """Table I's first contrast at 20,000 steps, where the learners level off, or ""."""
+    folder = RESULTS / "mosaic_policies_20k"
+    if not (folder / "tests.csv").is_file():
+        return ""
+    (t,) = [t for t in read_csv(folder / "tests.csv") if t["family"] == "primary"]
+    held_n = len(yaml.safe_load((folder / "config.yaml").read_text())["replication"]["seeds"])
+    claims = folder / "replication_claims.csv"
+    checked = f" (its {held_n} held-out seeds not yet run)"
+    if claims.is_file():
+        (c,) = [c for c in read_csv(claims) if c["metric"] == "normalized_return"]
+        checked = (f"; on its {c['other_n']} held-out seeds `{c['other_verdict']}` "
+                   f"{float(c['other_mean_diff']):+.2f} [{float(c['other_ci_low']):+.2f}, "
+                   f"{float(c['other_ci_high']):+.2f}], the claim {c['status']}")
+    return (f" At 20,000 steps, where the learners level off (a separate run, n = {t['n']}): "
+            f"MOSAIC w/o highlights minus Preference `{t['verdict']}` {_diff(t)}{checked}.")
 
 
 def policy_weights() -> str:

@@ -11,7 +11,7 @@ condition is run again after a defect that touched it alone, without training th
 Usage::
 
     python tools/rerun_folder.py runs/mosaic_policies runs/mosaic_policies_decoupled \
-        --rerun '*_weighted_mosaic_seed*' '*_preference_seed5[01][0-9]'
+        --rerun '*_weighted_mosaic_seed*' '*_preference_seed508' '*_mosaic_seed508'
 """
 
 from __future__ import annotations

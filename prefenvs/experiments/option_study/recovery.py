@@ -304,8 +304,9 @@ def recovery_markdown(config: RecoveryConfig, table: list[dict], validation: dic
              f"{config.space.min_separation}"
              + (f" (front of {front_size} points, floor {floor:.3g})" if front_size else "")
              + ".",
-             "error = ||p_i - p*||; error_front = distance to the front point nearest p* "
-             "(the reachable floor); regret = ||executed - p*|| - min over the front.", ""]
+             "error = ||p_i - p*||; error_front = ||p_i - the front point nearest p*|| (how far "
+             "the estimate is from the best option the front offers); regret = ||executed - "
+             "p*|| - min over the front.", ""]
     presenters = list(dict.fromkeys(r["presenter"] for r in table))
     lines += ["| user kind | τ | execution | "
               + " | ".join(f"{p} error | {p} error_front | {p} regret" for p in presenters)

@@ -31,7 +31,7 @@ def test_ratios_pair_turns_of_one_repeat_and_match_numpy(bench):
     speed = {p: rng.uniform(5, 20, 9) for p in ("sb3", "fast", "sbx")}
     rows = [{"task": "T", "networks": "8x8", "batch": 4, "path": p, "repeat": k,
              "steps_per_s": speed[p][k]} for k in range(9) for p in speed]
-    summary = bench.summarize(rows[::-1])  # the order of the rows does not matter
+    summary = bench.summarize([rows[i] for i in rng.permutation(len(rows))])  # any row order
     assert [(r["path"], r["against"]) for r in summary] == list(bench.PAIRS)
     for row in summary:
         ratio = speed[row["path"]] / speed[row["against"]]

@@ -51,3 +51,13 @@ def test_a_seed_filter_keeps_only_those_seeds():
     assert (row["n"], row["changed"]) == (2, 0)
     (row,) = rerun_shift(before, after, [], seeds=[12, 13, 99])
     assert (row["n"], row["changed"]) == (2, 1)
+    with pytest.raises(ValueError, match="among the seeds asked"):
+        rerun_shift(before, after, [], seeds=[99])
+
+
+def test_the_command_reads_a_seed_range_and_names_a_bad_one(tmp_path, capsys):
+    from prefenvs.experiments.mosaic.policies.rerun import main
+
+    with pytest.raises(SystemExit):
+        main([str(tmp_path), str(tmp_path), str(tmp_path / "o.csv"), "--seeds", "523-508"])
+    assert "expected FIRST-LAST" in capsys.readouterr().err

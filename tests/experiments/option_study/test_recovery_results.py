@@ -18,7 +18,7 @@ RUN = ROOT / "docs" / "results" / "preference_recovery_users40"
 
 def test_the_digest_picks_each_presenters_means_at_the_executions_asked():
     rng = np.random.default_rng(0)
-    errors = {p: rng.uniform(0, 1, (6, 3)) for p in ("paper", "infogain")}  # 6 users, 3 runs
+    errors = {p: rng.uniform(0, 1, (6, 3)) for p in ("paper", "infogain")}  # 6 users, 3 execs
     results = {("uniform", 0.05): {p: {"error": e, "error_front": e / 2, "regret": e / 4}
                                    for p, e in errors.items()}}
     (row,) = recovery_digest(recovery_table(results),

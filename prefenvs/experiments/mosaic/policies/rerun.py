@@ -75,22 +75,24 @@ def rerun_shift(before: Sequence[Mapping[str, Any]], after: Sequence[Mapping[str
     old, new = _by_seed(before, metric, seeds), _by_seed(after, metric, seeds)
     out: list[dict[str, Any]] = []
     for key in (k for k in old if k in new):
-        seeds = sorted(set(old[key]) & set(new[key]))
-        if seeds:
-            out.append(_row(key[0], key[1], [old[key][s] for s in seeds],
-                            [new[key][s] for s in seeds]))
+        shared = sorted(set(old[key]) & set(new[key]))
+        if shared:
+            out.append(_row(key[0], key[1], [old[key][s] for s in shared],
+                            [new[key][s] for s in shared]))
     if not out:
-        raise ValueError("the two runs share no (task, condition, seed): nothing to compare")
+        raise ValueError("the two runs share no (task, condition, seed)"
+                         + (" among the seeds asked" if seeds is not None else "")
+                         + ": nothing to compare")
     for task in dict.fromkeys(r["task"] for r in out):
         for condition, baseline in contrasts:
             a, b = (task, condition), (task, baseline)
             if not all(k in old and k in new for k in (a, b)):
                 continue
-            seeds = sorted(set(old[a]) & set(old[b]) & set(new[a]) & set(new[b]))
-            if seeds:
+            shared = sorted(set(old[a]) & set(old[b]) & set(new[a]) & set(new[b]))
+            if shared:
                 out.append(_row(task, f"{condition} - {baseline}",
-                                [old[a][s] - old[b][s] for s in seeds],
-                                [new[a][s] - new[b][s] for s in seeds]))
+                                [old[a][s] - old[b][s] for s in shared],
+                                [new[a][s] - new[b][s] for s in shared]))
     return out
 
 
