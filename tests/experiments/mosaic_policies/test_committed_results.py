@@ -30,7 +30,9 @@ FOLDERS = [p for p in (RESULTS / "mosaic_policies_pilot", RESULTS / "mosaic_poli
                        RESULTS / "mosaic_policies_fit_audit_schema3",
                        RESULTS / "mosaic_policies_budget_probe",
                        RESULTS / "mosaic_policies_inheritance_powered",
-                       RESULTS / "mosaic_policies_inheritance_powered" / "replication")
+                       RESULTS / "mosaic_policies_inheritance_powered" / "replication",
+                       RESULTS / "mosaic_policies_20k",
+                       RESULTS / "mosaic_policies_20k" / "replication")
            if (p / "metrics.csv").is_file()]
 
 
