@@ -245,3 +245,26 @@ def test_the_budget_probe_shows_sac_at_its_plateau_from_step_4000():
     assert min(late) > 0.98 and max(sac) == 20000
     page = " ".join((RESULTS.parent / "mosaic.md").read_text().split())
     assert f"stays between {min(late):.3f} and 1 of it from step 4,000" in page
+
+
+def test_the_docs_read_of_table_one_at_twenty_thousand_steps_is_its_tests():
+    folder = RESULTS / "mosaic_policies_20k"
+    (test,) = [t for t in _rows(folder / "tests.csv") if t["family"] == "primary"]
+    assert (test["condition"], test["baseline"], test["verdict"], test["n"]) == (
+        "mosaic_no_highlights", "preference", "equivalent", "34")
+    (claim,) = [c for c in _rows(folder / "replication_claims.csv")
+                if c["metric"] == "normalized_return"]
+    assert (claim["other_verdict"], claim["other_n"], claim["status"]) == (
+        "undecided", "17", "not replicated")
+    held = _rows(folder / "replication" / "metrics.csv")
+    assert sorted({int(r["seed"]) for r in held}) == list(range(1740, 1757))
+    (power,) = _rows(folder / "power.csv")
+    page = " ".join((RESULTS.parent / "mosaic.md").read_text().split())
+    diff = (f"{float(test['mean_diff']):+.2f} [{float(test['ci_low']):+.2f}, "
+            f"{float(test['ci_high']):+.2f}]").replace("+-", "-")
+    other = (f"{float(claim['other_mean_diff']):+.2f} [{float(claim['other_ci_low']):+.2f}, "
+             f"{float(claim['other_ci_high']):+.2f}]")
+    assert f"`equivalent` within ±0.1 ({diff}, n = 34)" in page
+    assert f"`undecided`, {other} (n = 17)" in page
+    assert f"`replication_power` for a difference of the bound was {power['replication_power']}" \
+        in page
