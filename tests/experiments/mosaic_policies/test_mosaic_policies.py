@@ -55,7 +55,8 @@ def run(tmp_path_factory) -> Path:
                                   "mosaic_policies_fit_audit.yaml",
                                   "mosaic_policies_inheritance_powered.yaml",
                                   "mosaic_policies_budget_probe.yaml",
-                                  "mosaic_policies_20k.yaml"])
+                                  "mosaic_policies_20k.yaml",
+                                  "mosaic_policies_tasks_probe.yaml"])
 def test_shipped_configs_validate(name):
     kind, config = load_experiment_config(CONFIGS / name)
     assert kind.name == "mosaic_policies"
