@@ -165,3 +165,39 @@ def test_the_same_answer_twice_in_one_clock_tick_is_still_recorded_twice(tmp_pat
         store.record_answer(q, RatingAnswer(3), "t")
         created = [a.created for a in store.answers()]
     assert created[0] == 1000.0 and created[1] == np.nextafter(1000.0, np.inf)
+
+
+class _LockedConnection:
+    """A connection whose journal-mode switch is refused ``refusals`` times, as SQLite refuses
+    it while other processes open the same new file."""
+
+    def __init__(self, refusals: int):
+        self.refusals, self.calls = refusals, 0
+
+    def execute(self, sql: str):
+        assert sql == "PRAGMA journal_mode = WAL"
+        self.calls += 1
+        if self.calls <= self.refusals:
+            raise sqlite3.OperationalError("database is locked")
+        return sqlite3.connect(":memory:").execute("SELECT 'wal'")
+
+
+def test_the_switch_to_wal_is_retried_while_another_opener_holds_the_new_file():
+    from oracles.labels.store.tables import _journal_mode_wal
+
+    conn = _LockedConnection(refusals=3)
+    assert _journal_mode_wal(conn, timeout=5.0) == "wal" and conn.calls == 4
+
+
+def test_a_store_locked_past_its_timeout_is_an_error_that_says_locked(tmp_path, monkeypatch):
+    from oracles.labels.store import tables
+
+    with pytest.raises(sqlite3.OperationalError, match="locked"):  # the retries end
+        tables._journal_mode_wal(_LockedConnection(refusals=10**6), timeout=0.05)
+
+    def always_locked(conn, timeout):
+        raise sqlite3.OperationalError("database is locked")
+
+    monkeypatch.setattr(tables, "_journal_mode_wal", always_locked)
+    with pytest.raises(LabelStoreError, match="stayed locked by another connection"):
+        LabelStore(tmp_path / "labels.sqlite", timeout=0.05)

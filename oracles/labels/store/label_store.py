@@ -66,6 +66,11 @@ class LabelStore(StoreWrites):
         except (sqlite3.DatabaseError, UnicodeDecodeError) as exc:
             # UnicodeDecodeError: a damaged page handed SQLite text that is not UTF-8.
             conn.close()
+            if isinstance(exc, sqlite3.OperationalError) and "locked" in str(exc):
+                raise LabelStoreError(
+                    f"label store {self.path} stayed locked by another connection for "
+                    f"longer than timeout={timeout} s: {exc}"
+                ) from exc
             raise LabelStoreError(
                 f"{self.path} is not a label store (damaged, or not a readable SQLite "
                 f"database: {type(exc).__name__}: {exc})"

@@ -57,7 +57,7 @@ def prepare(conn: sqlite3.Connection, path: Path, *, create: bool, timeout: floa
         sqlite3.DatabaseError: if the file is not a readable SQLite database.
     """
     conn.execute(f"PRAGMA busy_timeout = {int(timeout * 1000)}")
-    mode = conn.execute("PRAGMA journal_mode = WAL").fetchone()[0]
+    mode = _journal_mode_wal(conn, timeout)
     if str(mode).lower() != "wal":
         warnings.warn(
             f"label store {path}: SQLite refused WAL mode (journal_mode={mode}); "
@@ -93,6 +93,28 @@ def prepare(conn: sqlite3.Connection, path: Path, *, create: bool, timeout: floa
         tables = _table_names(conn)
     if _check_schema(conn, path, tables) < SCHEMA_VERSION:
         _migrate(conn, path)
+
+
+def _journal_mode_wal(conn: sqlite3.Connection, timeout: float) -> str:
+    """``PRAGMA journal_mode = WAL``, retried while another connection holds the file.
+
+    Switching a new database to WAL needs the file to itself. When several processes open a
+    fresh store at once (a run's workers starting together), SQLite answers some of them
+    "database is locked" at once, without waiting for the busy timeout (two connections that
+    both hold a read lock and both want the write lock would otherwise deadlock). The switch
+    is retried with a growing pause until ``timeout`` seconds have passed; a store already in
+    WAL mode answers at once. Returns the journal mode SQLite reports.
+    """
+    deadline = time.monotonic() + timeout
+    pause = 0.005
+    while True:
+        try:
+            return conn.execute("PRAGMA journal_mode = WAL").fetchone()[0]
+        except sqlite3.OperationalError as exc:
+            if "locked" not in str(exc) or time.monotonic() + pause > deadline:
+                raise
+        time.sleep(pause)
+        pause = min(2 * pause, 0.25)
 
 
 def _migrate(conn: sqlite3.Connection, path: Path) -> None:
