@@ -375,11 +375,15 @@ def mosaic_elsewhere() -> str:
 def mosaic_policies() -> str:
     """Tier 2 of MOSAIC's question: Table I's conditions as policies, tested and replicated.
 
-    Empty (no bullet) until ``docs/results/mosaic_policies/`` is committed.
+    Table I is ``docs/results/mosaic_policies_decoupled/`` (the run with every run's own
+    answers) where it is committed, else ``docs/results/mosaic_policies/``; empty (no bullet)
+    until one is.
     """
     from prefenvs.experiments.mosaic.policies.report import CEILING_FRACTION, sac_curve
 
-    folder = RESULTS / "mosaic_policies"
+    folder = RESULTS / "mosaic_policies_decoupled"  # Table I with every run's own answers
+    if not (folder / "tests.csv").is_file():
+        folder = RESULTS / "mosaic_policies"
     if not (folder / "tests.csv").is_file():
         return ""
     tests = [t for t in read_csv(folder / "tests.csv") if t["family"] == "primary"]

@@ -31,6 +31,8 @@ FOLDERS = [p for p in (RESULTS / "mosaic_policies_pilot", RESULTS / "mosaic_poli
                        RESULTS / "mosaic_policies_budget_probe",
                        RESULTS / "mosaic_policies_inheritance_powered",
                        RESULTS / "mosaic_policies_inheritance_powered" / "replication",
+                       RESULTS / "mosaic_policies_decoupled",
+                       RESULTS / "mosaic_policies_decoupled" / "replication",
                        RESULTS / "mosaic_policies_20k",
                        RESULTS / "mosaic_policies_20k" / "replication")
            if (p / "metrics.csv").is_file()]
@@ -103,9 +105,10 @@ def test_replication_claims_recompute(folder):
 @pytest.mark.skipif(not (RESULTS / "mosaic_policies" / "tests.csv").is_file(),
                     reason="the primary run is not committed")
 def test_the_docs_read_of_table_one_is_its_tests():
-    """docs/mosaic.md's "Read" bullets under Table I state these verdicts."""
+    """docs/mosaic.md's "Read" bullets under Table I state these verdicts (the run with every
+    run's own answers)."""
     tests = {(t["metric"], t["condition"], t["baseline"]): t["verdict"]
-             for t in _rows(RESULTS / "mosaic_policies" / "tests.csv")}
+             for t in _rows(RESULTS / "mosaic_policies_decoupled" / "tests.csv")}
     for cond in ("mosaic_no_highlights", "mosaic", "weighted_mosaic"):
         for metric in ("normalized_return", "weighted_total", "total"):
             assert tests[(metric, cond, "preference")] == "worse", (metric, cond)
@@ -114,15 +117,51 @@ def test_the_docs_read_of_table_one_is_its_tests():
     page = " ".join((RESULTS.parent / "mosaic.md").read_text().split())
     for text in ("Preference beats every MOSAIC condition on the corridor at this budget.",
                  "MOSAIC is `worse` than MOSAIC w/o highlights",
-                 "Weighted MOSAIC is `equivalent` to MOSAIC within ±0.1 on the primary seeds; "
-                 "the claim was not replicated"):
+                 "Weighted MOSAIC is `equivalent` to MOSAIC within ±0.1 on the primary seeds "
+                 "and again on the held-out ones (held)",
+                 "On the held-out seeds** every claim held"):
         assert text in page
     claims = {(c["condition"], c["baseline"]): c["status"]
-              for c in _rows(RESULTS / "mosaic_policies" / "replication_claims.csv")
+              for c in _rows(RESULTS / "mosaic_policies_decoupled" / "replication_claims.csv")
               if c["metric"] == "normalized_return"}
-    assert claims.pop(("weighted_mosaic", "mosaic")) == "not replicated"
     assert claims.pop(("mosaic_no_highlights", "preference")) == "held: same sign"
-    assert set(claims.values()) == {"held"}
+    assert set(claims.values()) == {"held"} and len(claims) == 4
+    coupled = {(c["condition"], c["baseline"]): c["status"]
+               for c in _rows(RESULTS / "mosaic_policies" / "replication_claims.csv")
+               if c["metric"] == "normalized_return"}
+    assert coupled[("weighted_mosaic", "mosaic")] == "not replicated"  # as the docs say
+
+
+def test_the_decoupled_table_one_kept_its_premise_and_moved_only_weighted_mosaic():
+    """The declared premise check: the 48 re-trained runs of the other conditions (seeds
+    508-523) end where Table I's did on every metric; the shift tables regenerate."""
+    from prefenvs.experiments.mosaic.policies.rerun import rerun_shift
+
+    folder = RESULTS / "mosaic_policies_decoupled"
+    contrasts = [list(c) for c in MosaicPoliciesConfig.model_fields["contrasts"].default]
+    pairs = ((RESULTS / "mosaic_policies", folder, "shift.csv", None),
+             (RESULTS / "mosaic_policies", folder, "premise_shift.csv", range(508, 524)),
+             (RESULTS / "mosaic_policies" / "replication", folder / "replication", "shift.csv",
+              None))
+    for before, after, name, seeds in pairs:
+        expected = rerun_shift(_rows(before / "metrics.csv"), _rows(after / "metrics.csv"),
+                               contrasts, seeds=seeds)
+        committed = _rows(after / name)
+        assert len(committed) == len(expected), name
+        for got, want in zip(committed, expected, strict=True):
+            assert all(_same(got[k], want[k]) for k in want), (name, got, want)
+    old, new = _rows(RESULTS / "mosaic_policies" / "metrics.csv"), _rows(folder / "metrics.csv")
+    for metric in ("normalized_return", "weighted_total", "total"):
+        rows = {r["row"]: r for r in rerun_shift(old, new, [], metric=metric,
+                                                 seeds=range(508, 524))}
+        for condition in ("preference", "mosaic_no_highlights", "mosaic"):
+            assert (rows[condition]["n"], rows[condition]["changed"]) == (16, 0), metric
+        assert rows["weighted_mosaic"]["changed"] == 16
+    page = " ".join((RESULTS.parent / "mosaic.md").read_text().split())
+    top = max(float(r["max_abs_shift"]) for r in _rows(folder / "shift.csv"))
+    assert f"by up to {top:.2f} of the normalized return on one seed" in page
+    assert "All 48 re-trained runs of the three conditions end exactly where Table I's did" \
+        in page
 
 
 @pytest.mark.skipif(not (RESULTS / "mosaic_policies_inheritance" / "tests.csv").is_file(),
@@ -151,10 +190,19 @@ def test_reward_fit_stops_recount_from_every_fit(folder):
     _assert_rows(stop_summary(fits), folder / "reward_fit_stops.csv")
     config = MosaicPoliciesConfig.model_validate(read_yaml(folder / "config.yaml"))
     rounds = config.pebble.max_feedback // config.pebble.reward_batch
-    for row in _rows(folder / "reward_fit_stops.csv"):  # every run kept every round's fits
-        assert int(row["runs"]) == int(row["complete_runs"]) == len(config.seeds)
+    # every run trained into the folder kept every round's fits; a re-run folder keeps the
+    # earlier results of the runs it did not train again, and those have no fit records
+    trained = {c: len(config.seeds) for c in config.conditions}
+    if folder.name == "mosaic_policies_decoupled":
+        trained = {c: 141 if c == "weighted_mosaic" else 16 for c in config.conditions}
+    elif folder.parent.name == "mosaic_policies_decoupled":
+        trained = {"weighted_mosaic": 60}
+    assert {r["condition"] for r in _rows(folder / "reward_fit_stops.csv")} == set(trained)
+    for row in _rows(folder / "reward_fit_stops.csv"):
+        n = trained[row["condition"]]
+        assert int(row["runs"]) == int(row["complete_runs"]) == n
         per_round = 1 if row["condition"] == "preference" else len(config.tasks[0].weights)
-        most = len(config.seeds) * rounds * per_round
+        most = n * rounds * per_round
         if row["condition"].endswith("no_inheritance"):  # an objective no answer labelled
             assert int(row["fits"]) <= most               # is not fitted that round
         else:
