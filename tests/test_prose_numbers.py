@@ -17,6 +17,14 @@ def test_the_pages_and_the_ledger_of_untraced_numbers_agree():
     assert not diff, "\n".join(diff)
 
 
+def test_every_number_of_the_docs_traces_to_data():
+    """The ledger is empty: a number without data behind it fails here, listed or not."""
+    untraced = [f"{n.page} [{n.section}]: {n.text}" for n in prose_numbers.scan()
+                if not n.traced]
+    assert not untraced, "untraced numbers (name their data or remove them):\n" + "\n".join(
+        untraced)
+
+
 def _site(tmp_path: Path, page: str) -> Path:
     (tmp_path / "docs" / "results" / "run").mkdir(parents=True)
     (tmp_path / "docs" / "results" / "run" / "tests.csv").write_text(

@@ -23,7 +23,8 @@ untraced number as it stands (page, section, number, how often): a ledger of the
 still without data behind them. ``--check`` fails when a page has an untraced number the
 ledger does not list (a new number needs its data file named in its section, or it must go)
 and when the ledger lists one that is gone (a fixed number leaves the ledger).
-``tests/test_prose_numbers.py`` runs the check. Rewriting the ledger drops what is gone; it
+``tests/test_prose_numbers.py`` runs the check, and since the ledger emptied (2026-12-24) it
+also fails on any untraced number at all, listed or not. Rewriting the ledger drops what is gone; it
 adds a number only with ``--allow-new``, a deliberate act that shows in review.
 
 Usage::
