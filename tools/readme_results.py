@@ -372,6 +372,16 @@ def mosaic_elsewhere() -> str:
     return "".join(parts)
 
 
+def _own_answers(name: str) -> Path:
+    """A tier-2 run's folder: its re-run with every run's own answers where that is committed.
+
+    ``NAME_decoupled`` was trained after the label store kept answers per session; without it,
+    the run ``NAME`` itself.
+    """
+    decoupled = RESULTS / f"{name}_decoupled"
+    return decoupled if (decoupled / "tests.csv").is_file() else RESULTS / name
+
+
 def mosaic_policies() -> str:
     """Tier 2 of MOSAIC's question: Table I's conditions as policies, tested and replicated.
 
@@ -381,9 +391,7 @@ def mosaic_policies() -> str:
     """
     from prefenvs.experiments.mosaic.policies.report import CEILING_FRACTION, sac_curve
 
-    folder = RESULTS / "mosaic_policies_decoupled"  # Table I with every run's own answers
-    if not (folder / "tests.csv").is_file():
-        folder = RESULTS / "mosaic_policies"
+    folder = _own_answers("mosaic_policies")
     if not (folder / "tests.csv").is_file():
         return ""
     tests = [t for t in read_csv(folder / "tests.csv") if t["family"] == "primary"]
@@ -403,7 +411,7 @@ def mosaic_policies() -> str:
     parts = "; ".join(f"{names[t['condition']]} minus {names[t['baseline']]} "
                       f"`{t['verdict']}` {_diff(t)}" for t in tests)
     held = sum(c["status"] in HELD for c in claims)
-    inh_folder = RESULTS / "mosaic_policies_inheritance"
+    inh_folder = _own_answers("mosaic_policies_inheritance")
     inheritance = ""
     if (inh_folder / "tests.csv").is_file():
         (inh,) = [t for t in read_csv(inh_folder / "tests.csv") if t["family"] == "primary"]
@@ -416,10 +424,10 @@ def mosaic_policies() -> str:
         inheritance = (f" Without μ inheritance, under a teacher who labels only the "
                        f"objectives it names (n = {inh['n']}): `{inh['verdict']}` "
                        f"{_diff(inh)}; {inh_held}.")
-        powered = RESULTS / "mosaic_policies_inheritance_powered" / "tests.csv"
+        powered = _own_answers("mosaic_policies_inheritance_powered") / "tests.csv"
         if powered.is_file():
             (big,) = [t for t in read_csv(powered) if t["family"] == "primary"]
-            big_claims = RESULTS / "mosaic_policies_inheritance_powered" / "replication_claims.csv"
+            big_claims = powered.parent / "replication_claims.csv"
             checked = ""
             if big_claims.is_file():
                 (c,) = [c for c in read_csv(big_claims) if c["metric"] == "normalized_return"]
@@ -460,7 +468,7 @@ def budget_20k() -> str:
 
 def policy_weights() -> str:
     """Tier 2's weight question: MOSAIC w/o highlights with the true weights, or ""."""
-    folder = RESULTS / "mosaic_policies_weights"
+    folder = _own_answers("mosaic_policies_weights")
     if not (folder / "tests.csv").is_file():
         return ""
     tests = {(t["condition"], t["baseline"]): t for t in read_csv(folder / "tests.csv")
