@@ -95,14 +95,10 @@ def main() -> None:
         print(f"{r['case']:26s} {r['sentences']:4d} {r['parser']:9s} "
               + " ".join(f"{r[f]:11.3f}" for f in FIELDS) + f" {r['ms_per_sentence']:8.1f}")
     if args.csv is not None:
-        import csv
+        from prefenvs.experiments.runs import write_csv
 
         args.csv.parent.mkdir(parents=True, exist_ok=True)
-        with args.csv.open("w", newline="") as fh:
-            writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
-            writer.writeheader()
-            writer.writerows(rows)
-        print(f"wrote {args.csv}")
+        print(f"wrote {write_csv(args.csv, rows)}")
 
 
 if __name__ == "__main__":

@@ -13,7 +13,6 @@ their results are checked equal. Prints and writes ms per sentence and the speed
 from __future__ import annotations
 
 import argparse
-import csv
 import time
 from pathlib import Path
 
@@ -75,11 +74,10 @@ def main() -> None:
         rows.append(row)
         print("| " + " | ".join(str(v) for v in row.values()) + " |")
     if args.csv is not None:
+        from prefenvs.experiments.runs import write_csv
+
         args.csv.parent.mkdir(parents=True, exist_ok=True)
-        with args.csv.open("w", newline="") as fh:
-            writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
-            writer.writeheader()
-            writer.writerows(rows)
+        write_csv(args.csv, rows)
 
 
 if __name__ == "__main__":

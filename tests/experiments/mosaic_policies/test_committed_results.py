@@ -33,9 +33,32 @@ FOLDERS = [p for p in (RESULTS / "mosaic_policies_pilot", RESULTS / "mosaic_poli
                        RESULTS / "mosaic_policies_inheritance_powered" / "replication",
                        RESULTS / "mosaic_policies_decoupled",
                        RESULTS / "mosaic_policies_decoupled" / "replication",
+                       RESULTS / "mosaic_policies_inheritance_decoupled",
+                       RESULTS / "mosaic_policies_inheritance_decoupled" / "replication",
+                       RESULTS / "mosaic_policies_inheritance_powered_decoupled",
+                       RESULTS / "mosaic_policies_inheritance_powered_decoupled" / "replication",
+                       RESULTS / "mosaic_policies_weights_decoupled",
+                       RESULTS / "mosaic_policies_weights_decoupled" / "replication",
                        RESULTS / "mosaic_policies_20k",
                        RESULTS / "mosaic_policies_20k" / "replication")
            if (p / "metrics.csv").is_file()]
+
+
+RERUNS = {  # decoupled re-run: (run re-run, conditions trained again, premise conditions,
+    #                            premise seeds), as each folder's DECLARED.md says
+    "mosaic_policies_decoupled": ("mosaic_policies", ["weighted_mosaic"],
+                                  ["preference", "mosaic_no_highlights", "mosaic"],
+                                  range(508, 524)),
+    "mosaic_policies_inheritance_decoupled": ("mosaic_policies_inheritance",
+                                              ["weighted_mosaic_no_inheritance"],
+                                              ["weighted_mosaic"], range(800, 804)),
+    "mosaic_policies_inheritance_powered_decoupled": (
+        "mosaic_policies_inheritance_powered", ["weighted_mosaic_no_inheritance"],
+        ["weighted_mosaic"], range(1200, 1208)),
+    "mosaic_policies_weights_decoupled": ("mosaic_policies_weights", ["mosaic_oracle_weights"],
+                                          ["mosaic_no_highlights", "preference"],
+                                          range(1000, 1008)),
+}
 
 
 def _same(a: object, b: object) -> bool:
@@ -193,10 +216,13 @@ def test_reward_fit_stops_recount_from_every_fit(folder):
     # every run trained into the folder kept every round's fits; a re-run folder keeps the
     # earlier results of the runs it did not train again, and those have no fit records
     trained = {c: len(config.seeds) for c in config.conditions}
-    if folder.name == "mosaic_policies_decoupled":
-        trained = {c: 141 if c == "weighted_mosaic" else 16 for c in config.conditions}
-    elif folder.parent.name == "mosaic_policies_decoupled":
-        trained = {"weighted_mosaic": 60}
+    rerun = RERUNS.get(folder.name if folder.name != "replication" else folder.parent.name)
+    if rerun is not None:  # the later condition everywhere, the premise's on its seeds
+        later, premise = rerun[1], rerun[2]
+        held_out = folder.name == "replication"
+        trained = {c: len(config.seeds) for c in later}
+        if not held_out:
+            trained.update({c: len(rerun[3]) for c in premise})
     assert {r["condition"] for r in _rows(folder / "reward_fit_stops.csv")} == set(trained)
     for row in _rows(folder / "reward_fit_stops.csv"):
         n = trained[row["condition"]]
@@ -316,3 +342,32 @@ def test_the_docs_read_of_table_one_at_twenty_thousand_steps_is_its_tests():
     assert f"`undecided`, {other} (n = 17)" in page
     assert f"`replication_power` for a difference of the bound was {power['replication_power']}" \
         in page
+
+
+@pytest.mark.parametrize("name", [n for n in RERUNS if (RESULTS / n / "shift.csv").is_file()])
+def test_each_decoupled_rerun_kept_its_premise_and_its_shift_tables_regenerate(name):
+    """The declared premise: the earlier conditions' re-trained runs end where the coupled
+    run's did, on every metric; the shift tables are what the two runs' metrics give."""
+    from prefenvs.experiments.mosaic.policies.rerun import rerun_shift
+
+    source, _, premise, seeds = RERUNS[name]
+    before, after = RESULTS / source, RESULTS / name
+    contrasts = read_yaml(after / "config.yaml").get("contrasts") or [
+        list(c) for c in MosaicPoliciesConfig.model_fields["contrasts"].default]
+    for old, new, table, only in ((before, after, "shift.csv", None),
+                                  (before, after, "premise_shift.csv", seeds),
+                                  (before / "replication", after / "replication", "shift.csv",
+                                   None)):
+        expected = rerun_shift(_rows(old / "metrics.csv"), _rows(new / "metrics.csv"),
+                               contrasts, seeds=only)
+        committed = _rows(new / table)
+        assert len(committed) == len(expected), (name, table)
+        for got, want in zip(committed, expected, strict=True):
+            assert all(_same(got[k], want[k]) for k in want), (name, table, got, want)
+    old_rows, new_rows = _rows(before / "metrics.csv"), _rows(after / "metrics.csv")
+    for metric in ("normalized_return", "weighted_total", "total"):
+        rows = {r["row"]: r for r in rerun_shift(old_rows, new_rows, [], metric=metric,
+                                                 seeds=seeds)}
+        for condition in premise:
+            assert (rows[condition]["n"], rows[condition]["changed"]) == (len(seeds), 0), (
+                name, metric, condition)
