@@ -214,19 +214,22 @@ def test_reward_fit_stops_recount_from_every_fit(folder):
     config = MosaicPoliciesConfig.model_validate(read_yaml(folder / "config.yaml"))
     rounds = config.pebble.max_feedback // config.pebble.reward_batch
     # every run trained into the folder kept every round's fits; a re-run folder keeps the
-    # earlier results of the runs it did not train again, and those have no fit records
-    trained = {c: len(config.seeds) for c in config.conditions}
+    # earlier results of the runs it did not train again, which have fit records only where
+    # the earlier run was made after the learners kept them
+    allowed = {c: {len(config.seeds)} for c in config.conditions}
     rerun = RERUNS.get(folder.name if folder.name != "replication" else folder.parent.name)
-    if rerun is not None:  # the later condition everywhere, the premise's on its seeds
-        later, premise = rerun[1], rerun[2]
+    if rerun is not None:
+        premise, seeds = rerun[2], rerun[3]
         held_out = folder.name == "replication"
-        trained = {c: len(config.seeds) for c in later}
-        if not held_out:
-            trained.update({c: len(rerun[3]) for c in premise})
-    assert {r["condition"] for r in _rows(folder / "reward_fit_stops.csv")} == set(trained)
-    for row in _rows(folder / "reward_fit_stops.csv"):
-        n = trained[row["condition"]]
-        assert int(row["runs"]) == int(row["complete_runs"]) == n
+        for c in config.conditions:
+            allowed[c] |= {len(seeds)} if (c in premise and not held_out) else set()
+    stops = _rows(folder / "reward_fit_stops.csv")
+    assert {r["condition"] for r in stops} <= set(config.conditions)
+    trained_again = set(rerun[1]) if rerun is not None else set(config.conditions)
+    assert trained_again <= {r["condition"] for r in stops}
+    for row in stops:
+        n = int(row["runs"])
+        assert n == int(row["complete_runs"]) and n in allowed[row["condition"]], row
         per_round = 1 if row["condition"] == "preference" else len(config.tasks[0].weights)
         most = n * rounds * per_round
         if row["condition"].endswith("no_inheritance"):  # an objective no answer labelled

@@ -1,0 +1,136 @@
+experiment: mosaic_policies
+tasks:
+- env_id: prefenvs/SocialNavPaper-v0
+  weights:
+  - 0.4
+  - 0.4
+  - -0.1
+  - 0.1
+  env_kwargs: {}
+  objectives: null
+conditions:
+- weighted_mosaic
+- weighted_mosaic_no_inheritance
+seeds:
+- 800
+- 801
+- 802
+- 803
+- 804
+- 805
+- 806
+- 807
+- 808
+- 809
+- 810
+- 811
+- 812
+- 813
+- 814
+- 815
+- 816
+- 817
+- 818
+- 819
+- 820
+- 821
+- 822
+- 823
+- 824
+- 825
+- 826
+- 827
+- 828
+- 829
+total_timesteps: 5000
+teacher:
+  beta: null
+  highlight_len: 10
+  highlight_fraction: 0.25
+  max_reasons: 2
+  mention: reasons
+mosaic:
+  highlight_lambda: 0.9
+  highlight_weight: 1.0
+  highlight_len: 10
+  inherit_mu: true
+  text_highlights: true
+pebble:
+  max_feedback: 60
+  reward_batch: 15
+  num_interact: 500
+  segment_len: 25
+  query_selection: disagreement
+  large_batch: 5
+  query_episodes: 100
+  unsup_steps: 500
+  knn_k: 5
+  intrinsic_input: observation
+  reward_inputs: observation_action
+  reward_members: 3
+  reward_hidden:
+  - 64
+  - 64
+  reward_lr: 0.0003
+  reward_batch_size: 128
+  reward_max_epochs: 50
+  reward_target_accuracy: 0.97
+  reward_precision: auto
+  reward_member_pass: sequential
+  reward_update: full
+  reward_minibatches: 100
+  reset_critic: true
+  reset_update: 100
+sac:
+  learning_rate: 0.001
+  buffer_size: 100000
+  learning_starts: 500
+  batch_size: 128
+  tau: 0.005
+  gamma: 0.99
+  train_freq: 1
+  gradient_steps: 1
+  net_arch:
+  - 64
+  - 64
+  ent_coef: auto
+  ent_coef_lr: null
+  target_update_interval: 1
+  log_std_bounds: null
+  sac_core: fast
+  sac_precision: float32
+  device: auto
+eval_freq: 1000
+eval_episodes: 5
+alpha: 0.05
+effect_of_interest:
+  normalized_return: 0.1
+  weighted_total: 40.0
+  total: 100.0
+family:
+- normalized_return
+contrasts:
+- - weighted_mosaic_no_inheritance
+  - weighted_mosaic
+normalizer_margin: 0.1
+replication:
+  seeds:
+  - 830
+  - 831
+  - 832
+  - 833
+  - 834
+  - 835
+  - 836
+  - 837
+  - 838
+  - 839
+  - 840
+  - 841
+  - 842
+  - 843
+  - 844
+  pool_seeds: null
+workers: 2
+torch_threads: 1
+checkpoint_rounds: 1
