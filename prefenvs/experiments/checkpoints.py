@@ -142,17 +142,8 @@ class LearningCheckpoint:
         return model, json.loads((path / "state.json").read_text())
 
     def finish(self, result: dict[str, Any]) -> None:
-        """Mark the run finished with its result (JSON); later re-runs return it as it is.
-
-        A finished run is never resumed, so its checkpoints' replay buffers (``buffer.pkl``,
-        most of a checkpoint: 19 of 22 MB for a tier-2 MOSAIC run) are removed once
-        ``done.json`` is written; the model, random states and runner state stay. Before
-        this, Table I's 705 finished runs kept 20 GB of buffers, and a re-run beside them
-        filled the disk.
-        """
+        """Mark the run finished with its result (JSON); later re-runs return it as it is."""
         write_text(self.folder / "done.json", json.dumps(result))  # atomic, follows no link
-        for buffer in self.folder.glob("ckpt-*/buffer.pkl"):
-            remove_tree(buffer)  # a link planted there is removed, never followed
 
     def result(self) -> dict[str, Any] | None:
         """The result of a finished run, or None."""

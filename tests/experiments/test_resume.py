@@ -180,11 +180,6 @@ def test_a_finished_run_is_kept_and_fresh_starts_over_beside_it(tmp_path, uninte
     run_experiment(path, out, verbose=0)  # a finished run is not run again
     assert (out / "model_seed0.zip").stat().st_mtime_ns == before
     assert "| 0 |" in (out / "summary.md").read_text()
-    # a finished run keeps its checkpoints' models but not their replay buffers
-    checkpoints = sorted((out / "checkpoints" / "seed0").glob("ckpt-*"))
-    assert checkpoints and (out / "checkpoints" / "seed0" / "done.json").is_file()
-    assert all((c / "model.zip").is_file() and not (c / "buffer.pkl").exists()
-               for c in checkpoints)
 
     # another config into the same folder is refused; --fresh keeps the old run aside
     other = tmp_path / "other.yaml"
