@@ -374,3 +374,20 @@ def test_each_decoupled_rerun_kept_its_premise_and_its_shift_tables_regenerate(n
         for condition in premise:
             assert (rows[condition]["n"], rows[condition]["changed"]) == (len(seeds), 0), (
                 name, metric, condition)
+
+
+def test_the_docs_read_of_the_other_decoupled_reruns_is_their_shift_tables():
+    """docs/mosaic.md: nothing moved in the inheritance and weight-estimate re-runs."""
+    names = ["mosaic_policies_inheritance_decoupled",
+             "mosaic_policies_inheritance_powered_decoupled", "mosaic_policies_weights_decoupled"]
+    for name in names:
+        for table in (RESULTS / name / "shift.csv", RESULTS / name / "premise_shift.csv",
+                      RESULTS / name / "replication" / "shift.csv"):
+            assert {r["changed"] for r in _rows(table)} == {"0"}, table
+    moved = {r["row"] for r in _rows(RESULTS / "mosaic_policies_decoupled" / "shift.csv")
+             if r["changed"] != "0"}
+    assert moved == {"weighted_mosaic", "weighted_mosaic - preference",
+                     "weighted_mosaic - mosaic"}
+    page = " ".join((RESULTS.parent / "mosaic.md").read_text().split())
+    assert "the coupling changed nothing in these three runs" in page
+    assert "only Table I's Weighted MOSAIC runs were moved by it" in page
