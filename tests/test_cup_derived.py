@@ -1,24 +1,20 @@
 """docs/results/cup_start.csv and cup_vs_paper.csv are what the committed data gives."""
 
-import importlib.util
 import math
-import sys
-from pathlib import Path
 
 import pytest
 
-TOOL = Path(__file__).resolve().parents[1] / "tools" / "cup_derived.py"
-spec = importlib.util.spec_from_file_location("cup_derived", TOOL)
-cup_derived = importlib.util.module_from_spec(spec)
-sys.modules["cup_derived"] = cup_derived
-spec.loader.exec_module(cup_derived)
+
+@pytest.fixture
+def cup_derived(load_script):
+    return load_script("tools/cup_derived.py")
 
 
-def test_the_committed_files_are_what_the_data_gives():
+def test_the_committed_files_are_what_the_data_gives(cup_derived):
     assert cup_derived.main(["--check"]) == 0
 
 
-def test_the_paper_cis_by_hand():
+def test_the_paper_cis_by_hand(cup_derived):
     rows = {(r["study"], r["metric"], r["condition"]): r for r in cup_derived.paper_rows()
             if r["source"] == "paper"}
     # Study 2, PIBB's first hit: M = 24.07, SD = 14.74, 30 runs; t(29, .975) = 2.0452
@@ -31,7 +27,7 @@ def test_the_paper_cis_by_hand():
     assert r["ci_high"] == pytest.approx(0.3 + 2.1448 * 0.17 / math.sqrt(15), abs=1e-3)
 
 
-def test_the_start_record_is_the_start_file():
+def test_the_start_record_is_the_start_file(cup_derived):
     from prefenvs.envs.cup_and_ball import load_start
 
     start = load_start()
@@ -42,7 +38,7 @@ def test_the_start_record_is_the_start_file():
         [str(line) for line in start["log"]]
 
 
-def test_check_fails_on_a_stale_file(tmp_path, monkeypatch, capsys):
+def test_check_fails_on_a_stale_file(cup_derived, tmp_path, monkeypatch, capsys):
     stale = tmp_path / "cup_vs_paper.csv"
     stale.write_text(cup_derived.PAPER_OUT.read_text().replace("24.07", "24.08", 1))
     monkeypatch.setattr(cup_derived, "PAPER_OUT", stale)
@@ -50,7 +46,7 @@ def test_check_fails_on_a_stale_file(tmp_path, monkeypatch, capsys):
     assert "is not what the committed data gives" in capsys.readouterr().err
 
 
-def test_study1_at_the_papers_size_by_hand():
+def test_study1_at_the_papers_size_by_hand(cup_derived):
     """The first 15 seeds per condition of cup_study1, a miss counted as the budget, by pandas
     and scipy's Mann-Whitney U (two-sided), not by the tool's code."""
     import pandas as pd
